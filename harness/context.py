@@ -1,8 +1,8 @@
 """The context an optimizer runs in: evaluation, budget, random streams, bounds.
 
 The context owns evaluation. It counts evaluations per run, cuts a run at its
-evaluation budget (points beyond it are computed but never charged, and come
-back as ``+inf`` so no selection ever accepts them), treats NaN or infinite
+evaluation budget (points beyond it are never charged, and come back as
+``+inf`` so no selection ever accepts them), treats NaN or infinite
 objective values as ``+inf`` (and counts them), and keeps each run's best point
 so the record of what was found never depends on an optimizer's bookkeeping.
 """
@@ -52,6 +52,8 @@ class Context:
         R, D = self.n_runs, problem.dim
         self._shape = (R, D)  # cached for evaluate(), the hot path
         self._rows = np.arange(R)
+        self._pointwise = bool(getattr(problem, "pointwise", False))
+        self._deterministic = bool(getattr(problem, "deterministic", True))
         self.evals = np.zeros(R, dtype=np.int64)
         self.nonfinite = np.zeros(R, dtype=np.int64)
         self.best_f = np.full(R, np.inf)
@@ -72,14 +74,19 @@ class Context:
             return np.zeros(self.n_runs, dtype=bool)
         return self.evals >= self.max_evals
 
-    def clip(self, X, lower=None, upper=None) -> np.ndarray:
+    def clip(self, X, lower=None, upper=None, out=None) -> np.ndarray:
         """Clamp to ``[lower, upper]`` (default: the problem's box), lower first.
 
         ``min(max(X, lower), upper)`` as MATLAB's ``Bounds``: where a box is
-        inverted (lower > upper) the result is the upper value.
+        inverted (lower > upper) the result is the upper value. ``out`` (for
+        instance ``X`` itself) receives the result; it must have the shape of
+        ``X`` broadcast with the bounds.
         """
         lo = self.lower if lower is None else lower
         hi = self.upper if upper is None else upper
+        if out is not None:
+            np.maximum(X, lo, out=out)
+            return np.minimum(out, hi, out=out)
         out = np.maximum(X, lo)
         try:
             return np.minimum(out, hi, out=out)  # in place: one array less to allocate and fill
@@ -94,7 +101,9 @@ class Context:
         come back as ``+inf`` — so an algorithm whose cost varies per run (HHO's
         dives) is charged exactly what it spends, whatever else is in the batch.
         With an evaluation budget, a run's selected points are charged in order
-        until the budget is spent; later ones come back as ``+inf``.
+        until the budget is spent; later ones come back as ``+inf``. For a
+        :attr:`~problems.base.Problem.pointwise` problem only the charged points
+        are computed; otherwise the problem sees all of ``X``.
         """
         X = np.asarray(X, dtype=float)
         R, D = self._shape
@@ -103,63 +112,118 @@ class Context:
             raise ObjectiveError(f"evaluate() needs points shaped (R={R}, ..., D={D}), got {shape}")
         points = X.reshape(R, -1, D)
         n = points.shape[1]
-        F = np.asarray(self.problem(points), dtype=float)
-        if F.shape != (R, n):
-            raise ObjectiveError(
-                f"problem {self.problem.name!r} returned shape {F.shape} for points {points.shape}; "
-                f"expected one value per point, {(R, n)}"
-            )
-        active = None if where is None else _mask(where, shape[:-1]).reshape(R, n)
-        if self.max_evals is not None:
-            rank = np.arange(1, n + 1) if active is None else np.cumsum(active, axis=1)
-            in_budget = rank <= (self.max_evals - self.evals)[:, None]
-            active = in_budget if active is None else active & in_budget
-        finite = np.isfinite(F)
-        all_finite = finite.all()
+        active = self._in_budget(None if where is None else _mask(where, shape[:-1]).reshape(R, n), n)
         if active is None:
+            F = self._values(points)
             charged = np.full(R, n, dtype=np.int64)
-            if not all_finite:
+            finite = np.isfinite(F)
+            if not finite.all():
                 self.nonfinite += n - finite.sum(axis=1)
-            F = np.where(finite, F, np.inf)
+                F = np.where(finite, F, np.inf)
+        elif self._pointwise:  # compute the charged points alone
+            F = np.full((R, n), np.inf)
+            selected = points[active]
+            if len(selected):
+                f = self._values(selected[None])[0]
+                finite = np.isfinite(f)
+                if not finite.all():
+                    self.nonfinite += np.bincount(np.nonzero(active)[0][~finite], minlength=R)
+                    f = np.where(finite, f, np.inf)
+                F[active] = f
+            self.evals += np.add.reduce(active, axis=1)  # of booleans: a count (faster than sum())
+            self._record(points, F)
+            return F.reshape(shape[:-1])
         else:
-            charged = active.sum(axis=1)
-            if all_finite:
-                F = np.where(active, F, np.inf)
-            else:
+            F = self._values(points)
+            charged = np.add.reduce(active, axis=1)
+            finite = np.isfinite(F)
+            if not finite.all():
                 self.nonfinite += (active & ~finite).sum(axis=1)
-                F = np.where(active & finite, F, np.inf)
+                active = active & finite
+            F = np.where(active, F, np.inf)
         self.evals += charged
         self._record(points, F)
         return F.reshape(shape[:-1])
 
-    def _record(self, points: np.ndarray, F: np.ndarray) -> None:
-        """Keep each run's best charged point (with ``check_bounds``, only points inside the box count).
+    def reevaluate(self, X, F, where=None) -> np.ndarray:
+        """Evaluate again points ``X`` (R, ..., D) that :meth:`evaluate` gave the values ``F`` (R, ...).
 
-        The first point of least value per run replaces the record if strictly better. Only points
-        below the record can change it, so the (costly) box test is made for those alone; the
-        result is the same as testing every point first.
+        Charged, cut at the budget and counted (non-finite values) exactly as a fresh
+        :meth:`evaluate` of ``X``, which is what an algorithm that re-evaluates its own
+        positions pays (HHO.m's ``fobj(X(i,:))``); for a deterministic problem (the
+        default, :attr:`~problems.base.Problem.deterministic`) the value is the one it had,
+        so the objective is not called again. The record cannot change: these points were
+        recorded when first evaluated.
         """
+        if not self._deterministic:
+            return self.evaluate(X, where)
+        F = np.asarray(F, dtype=float)
+        if np.shape(X)[:-1] != F.shape:
+            raise ObjectiveError(f"reevaluate() needs one value per point: points {np.shape(X)}, values {F.shape}")
+        values = F.reshape(self.n_runs, -1)
+        active = self._in_budget(None if where is None else _mask(where, F.shape).reshape(values.shape),
+                                 values.shape[1])
+        nonfinite = values == np.inf  # evaluate() returned the non-finite values as +inf
+        if active is None:
+            self.evals += values.shape[1]
+        else:
+            self.evals += np.add.reduce(active, axis=1)
+            nonfinite &= active
+            F = np.where(active, values, np.inf).reshape(F.shape)
+        if nonfinite.any():
+            self.nonfinite += nonfinite.sum(axis=1)
+        return F
+
+    def _in_budget(self, active, n: int):
+        """``active`` (R, n) or None (all points) limited to each run's remaining evaluation budget, in order."""
+        if self.max_evals is None:
+            return active
+        rank = np.arange(1, n + 1) if active is None else np.cumsum(active, axis=1)
+        in_budget = rank <= (self.max_evals - self.evals)[:, None]
+        return in_budget if active is None else active & in_budget
+
+    def _values(self, points: np.ndarray) -> np.ndarray:
+        """The problem's values of ``points`` (R', n, D), one per point (checked)."""
+        F = np.asarray(self.problem(points), dtype=float)
+        if F.shape != points.shape[:2]:
+            raise ObjectiveError(
+                f"problem {self.problem.name!r} returned shape {F.shape} for points {points.shape}; "
+                f"expected one value per point, {points.shape[:2]}"
+            )
+        return F
+
+    def _record(self, points: np.ndarray, F: np.ndarray) -> None:
+        """Keep each run's best charged point of ``points`` (R, n, D) with values ``F`` (R, n)."""
         if F.shape[1] == 0:
             return
         candidate = F < self.best_f[:, None]
-        if not candidate.any():
-            return
-        F = np.where(candidate, F, np.inf)
+        if candidate.any():
+            runs, cols = np.nonzero(candidate)
+            self._record_points(runs, F[runs, cols], points[runs, cols])
+
+    def _record_points(self, runs, f, p) -> None:
+        """Update the records from candidates: values ``f`` at points ``p`` of ``runs``, each below its run's record.
+
+        ``runs`` is ascending and, within a run, in evaluation order. With ``check_bounds`` only
+        points inside the box count; the first point of least value per run becomes its record.
+        The (costly) box test is made for the candidates alone; the result is the same as
+        testing every point first.
+        """
         if self.check_bounds:
-            r, j = np.nonzero(candidate)
-            p = points[r, j]
-            outside = ~np.all((p >= self.lower) & (p <= self.upper), axis=-1)
-            F[r[outside], j[outside]] = np.inf
-        i = np.argmin(F, axis=1)
-        rows = self._rows
-        f = F[rows, i]
-        better = f < self.best_f
-        self.best_f = np.where(better, f, self.best_f)
-        self.best_x[better] = points[rows[better], i[better]]
+            inside = np.all((p >= self.lower) & (p <= self.upper), axis=-1)
+            runs, f, p = runs[inside], f[inside], p[inside]
+        order = np.lexsort((f, runs))  # by run, then value; stable, so ties keep evaluation order
+        runs, first = runs[order], np.ones(len(order), dtype=bool)
+        first[1:] = runs[1:] != runs[:-1]
+        best = order[first]
+        self.best_f[runs[first]] = f[best]
+        self.best_x[runs[first]] = p[best]
 
 
 def _mask(where, shape) -> np.ndarray:
-    """``where`` broadcast to ``shape`` (as ``np.broadcast_to``, without its overhead when it already fits)."""
+    """``where`` as a boolean array of ``shape`` (broadcast; cheaper than ``np.broadcast_to`` for small masks)."""
     if isinstance(where, np.ndarray) and where.shape == shape:
         return where
-    return np.broadcast_to(where, shape)
+    out = np.empty(shape, dtype=bool)
+    out[...] = where
+    return out

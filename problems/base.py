@@ -78,9 +78,21 @@ class Problem:
         The known global minimum f*, if there is one.
     minimiser : ndarray, shape (D,), read-only, or None
         A known global minimiser x* with ``problem(x*) == optimum`` up to rounding.
+    pointwise : bool, class attribute
+        True when a point's value depends on that point alone (no per-run parameters along the
+        leading axis), so any subset of points may be evaluated on its own: a masked
+        ``Context.evaluate(X, where=...)`` then computes only the selected points. False here;
+        :class:`Function` is pointwise.
+    deterministic : bool, class attribute
+        True when the same point always gets the same value, so a re-evaluation of a point
+        (``Context.reevaluate``, HHO.m's ``fobj(X(i,:))``) may be charged without calling the
+        objective again. True here; a noisy problem sets it False.
 
     Subclasses implement :meth:`evaluate`; :meth:`__call__` validates and converts the input first.
     """
+
+    pointwise = False
+    deterministic = True
 
     def __init__(self, name: str, dim, lower, upper, *, optimum: float | None = None, minimiser=None):
         self.name = str(name)
@@ -145,7 +157,11 @@ class Function(Problem):
     """A problem given by a pure vectorised function ``fn(X) -> F`` and its metadata.
 
     ``title`` is a one-line human name ("Sphere"); ``source`` says where the definition comes from.
+    ``fn`` must map each point on its own (reductions over the last axis only): the function is
+    :attr:`~Problem.pointwise`.
     """
+
+    pointwise = True
 
     def __init__(
         self,

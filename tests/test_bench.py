@@ -87,7 +87,7 @@ def test_hho_in_place_sweep_equals_the_reference_sweep(params, N, D, R, budget):
         s = opt.init(ctx)
         for t in range(1, 41):
             ctx.t = t
-            plan = opt.plan(ctx, s.x, s.rabbit.pos[:, None], energy_factor(t - 1, ctx.T))
+            plan = opt.plan(ctx, energy_factor(t - 1, ctx.T))
             s = opt.sweep(ctx, getattr(opt, method)(ctx, s, plan), s.rabbit)
         runs.append((s.x, s.fit, s.rabbit.pos, ctx.best_f, ctx.best_x, ctx.evals, ctx.nonfinite))
     for fast, plain in zip(*runs):

@@ -152,3 +152,65 @@ def test_points_outside_the_box_do_not_count_for_an_optimizer_that_evaluates_the
     ctx = Context(problem, seeds=[0], pop_size=2, T=1, check_bounds=True)
     ctx.evaluate(np.array([[[0.5], [7.0]]]))
     assert ctx.best_f[0] == -0.5 and ctx.evals[0] == 2
+
+
+def test_a_masked_evaluation_of_a_pointwise_problem_computes_only_the_charged_points():
+    from harness.context import Context
+
+    problem = Logged(dim=2)
+    assert problem.pointwise
+    ctx = Context(problem, seeds=[0, 1, 2], pop_size=4, T=1, max_evals=5)
+    X = np.arange(3 * 4 * 2, dtype=float).reshape(3, 4, 2) / 10 - 1
+    where = np.array([[True, False, True, False], [False] * 4, [True] * 4])
+    ctx.evaluate(X, where=where)
+    ctx.evaluate(X, where=where)  # run 0: 2 more; run 2: 1 more before its budget of 5
+    computed = [x for x, _ in problem.calls]
+    assert [len(x[0]) for x in computed] == [6, 3]
+    assert np.array_equal(computed[1][0], X[[0, 0, 2], [0, 2, 0]])
+
+
+def test_every_registered_pointwise_problem_gives_a_subset_the_same_bits():
+    import problems
+
+    rng = np.random.default_rng(4)
+    for name in problems.available():
+        p = problems.get(name)
+        if not p.pointwise:
+            continue
+        X = rng.uniform(p.lower, p.upper, (5, 7, p.dim))
+        mask = rng.random((5, 7)) < 0.4
+        assert np.array_equal(p(X)[mask], p(X[mask][None])[0]), name
+
+
+def test_reevaluate_charges_budgets_and_counts_like_evaluate_without_calling_a_deterministic_problem():
+    from harness.context import Context
+
+    def with_nan(X):
+        F = sphere(X)
+        return np.where(X[..., 0] > 0.9, np.nan, F)
+
+    def fresh_and_again(deterministic):
+        problem = Logged(with_nan, dim=2)
+        problem.deterministic = deterministic
+        ctx = Context(problem, seeds=[0, 1], pop_size=3, T=1, max_evals=5)
+        X = np.array([[[0.1, 0.2], [1.0, 0.0], [0.3, 0.3]], [[0.5, 0.5], [0.2, 0.1], [-0.4, 0.0]]])
+        F = ctx.evaluate(X)
+        again = ctx.reevaluate(X, F, where=np.array([[True, True, False], [True, True, True]]))
+        return F, again, ctx.evals.tolist(), ctx.nonfinite.tolist(), len(problem.calls)
+
+    F, again, evals, nonfinite, calls = fresh_and_again(True)
+    assert calls == 1  # not called again
+    assert evals == [5, 5] and nonfinite == [2, 0]  # the NaN point counted twice
+    assert np.array_equal(again[0], [F[0, 0], np.inf, np.inf]) and np.array_equal(again[1], [F[1, 0], F[1, 1], np.inf])
+    noisy = fresh_and_again(False)
+    assert noisy[4] == 2 and noisy[2:4] == (evals, nonfinite) and np.array_equal(noisy[1], again)
+
+
+def test_clip_into_out_is_the_clip():
+    from harness.context import Context
+
+    ctx = Context(Function(sphere, name="s", dim=3, lower=-1, upper=2), seeds=[0], pop_size=2, T=1)
+    X = np.array([[[-3.0, 0.5, 9.0], [np.nan, 2.0, -1.0]]])
+    expected = ctx.clip(X)
+    assert ctx.clip(X, out=X) is X and np.array_equal(X, expected, equal_nan=True)
+    assert np.array_equal(expected[0, 0], [-1, 0.5, 2])

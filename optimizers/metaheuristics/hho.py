@@ -90,12 +90,7 @@ class HHOState:
 
 @dataclasses.dataclass
 class Plan:
-    """One iteration's random choices per hawk, and the moves that read no other hawk.
-
-    Scalars are (R, N, 1), vectors (R, N, D), the random hawk k (R, N).
-    ``besieging`` and ``own_dive`` are the moves built from the hawk's own start
-    position alone: the besieges (Eqs. 4, 6) and the soft dive's Y (Eq. 7).
-    """
+    """One iteration's random choices per hawk: scalars (R, N, 1), the random hawk k (R, N), S ∘ LF (R, N, D)."""
 
     E: np.ndarray
     far: np.ndarray  # |E| >= 1: exploration
@@ -109,8 +104,6 @@ class Plan:
     r4: np.ndarray
     J: np.ndarray
     jump: np.ndarray  # S ∘ LF(D), Eq. (8)
-    besieging: np.ndarray
-    own_dive: np.ndarray
 
     def hawk(self, i: int) -> "Plan":
         """The plan of hawk i alone (a hawk axis of length 1)."""
@@ -215,11 +208,11 @@ class HHO(Optimizer):
         return self.sweep(ctx, x, Leader.unset(ctx.n_runs, ctx.dim))
 
     def step(self, ctx, s: HHOState) -> HHOState:
-        plan = self.plan(ctx, s.x, s.rabbit.pos[:, None], energy_factor(ctx.t - 1, ctx.T))
+        plan = self.plan(ctx, energy_factor(ctx.t - 1, ctx.T))
         if not self.in_place:
             x = self.move(ctx, s.x, s.fit, rows(s.x, plan.k), s.x.mean(axis=1, keepdims=True), s.rabbit, plan)
             return self.sweep(ctx, x, s.rabbit)
-        if ctx.dim == 1:  # X_m is a pairwise sum there; the hawk-major running form is not
+        if ctx.dim == 1:  # X_m is a pairwise sum there; the compiled hawk-by-hawk sum is not
             return self.sweep(ctx, self.in_place_reference(ctx, s, plan), s.rabbit)
         return self.sweep(ctx, self.in_place_sweep(ctx, s, plan), s.rabbit)
 
@@ -233,105 +226,48 @@ class HHO(Optimizer):
         return x
 
     def in_place_sweep(self, ctx, s: HHOState, p: Plan) -> np.ndarray:
-        """The same sweep as :meth:`in_place_reference`, the same numbers, with less work per hawk.
+        """The same sweep as :meth:`in_place_reference`, the same numbers, compiled (``hho_fused``).
 
-        The loop over hawks stays (hawk i reads X_m and X_rand after hawks < i moved), but
-        each hawk does only what some run needs: the moves that read no other hawk (the
-        besieges, Eq. 7's Y, the Lévy jumps) come from the plan, computed for all hawks at
-        once; a branch is computed only if some run takes it; a dive is evaluated only if
-        some run dives, and Z only if some run failed with Y (a call for no run charges
-        and records nothing). X_m: the positions are kept hawk-major, (N, R, D), and the
-        sum over the hawks already moved is carried from one hawk to the next. For D >= 2
-        NumPy's ``mean(axis=1)`` adds the hawks one by one in index order, (((x_0 + x_1)
-        + x_2) + ...), so this is the same number; D = 1 takes the reference sweep, as
-        NumPy sums pairwise there.
+        Per hawk: :func:`~optimizers.metaheuristics.hho_fused.begin` (X_m and the dive points
+        for the runs that need them), the dive's evaluations (:meth:`dive_outcome`, charged to
+        the diving runs), :func:`~optimizers.metaheuristics.hho_fused.finish` (the new position).
         """
+        from optimizers.metaheuristics import hho_fused as fused  # numba compiles on first use
+
         N, R, D = ctx.pop_size, ctx.n_runs, ctx.dim
-        L = s.rabbit.pos
-        runs = np.arange(R)
-        far, near, family, still = (m[..., 0] for m in (p.far, p.near, p.family, p.still))
-        diving, besieged = ~far & ~still, ~far & still
-        perching, tree_perching, hard_diving = far & family, far & ~family, diving & near
-        needs = np.stack([perching, tree_perching, diving, hard_diving, far & ~far.all(axis=0, keepdims=True),
-                          tree_perching | hard_diving])
-        perch_any, tree_any, dive_any, hard_any, mixed_far, mean_any = needs.any(axis=1).tolist()
-        twice_r2 = 2 * p.r2  # Eq. (1)'s 2 r2 X is twice_r2 X, made per hawk as the others below
-        # Where no exploration and no successful dive: the besiege (Eqs. 4, 6), or the hawk stays.
-        rest = np.where(besieged[..., None], p.besieging, s.x)
-        pair = np.repeat(diving[:, :, None], 2, axis=-1)  # (R, N, 2): a point and f(X) again
-        xt = np.ascontiguousarray(s.x.transpose(1, 0, 2))  # hawk-major, updated in place
-        # sums[i] is the sum over the hawks before i (moved), sums[j + 1] hawk j's start for j >= i.
-        sums = np.empty((N + 1, R, D))
-        sums[1:] = xt
+        branch = fused.branches(*(m[..., 0] for m in (p.far, p.near, p.family, p.still)))
+        scalars = np.concatenate([getattr(p, name) for name in fused.SCALARS], axis=2)
+        diving = branch >= fused.SOFT_DIVE
+        dive_any = diving.any(axis=0).tolist()
+        begins = (diving | (branch == fused.PERCH_ON_TREE)).any(axis=0).tolist()  # X_m or a dive
+        start = np.ascontiguousarray(s.x)
+        current, prefix, mean = start.copy(), np.empty((R, D)), np.empty((R, D))
+        trial_y, trial_z = np.empty((R, D)), np.empty((R, D))
+        rabbit, jump, k = (np.ascontiguousarray(a) for a in (s.rabbit.pos, p.jump, p.k))
+        lower, upper = (np.ascontiguousarray(np.broadcast_to(b, D), dtype=float) for b in (ctx.lower, ctx.upper))
+        stays = np.zeros(R, dtype=bool)
         for i in range(N):
-            if mean_any[i]:
-                mean = np.add.reduce(sums[i + (i == 0):], axis=0) / N
-            new = rest[:, i]
-            if dive_any[i]:
-                Y = p.own_dive[:, i]
-                if hard_any[i]:
-                    Y = np.where(near[:, i, None], L - pull(p.J[:, i] * L, mean, p.E[:, i]), Y)  # Eq. (12)
-                new = self._dive(ctx, s.x[:, i], s.fit[:, i], Y, p.jump[:, i], diving[:, i], pair[:, i], new)
-            if tree_any[i]:
-                on_tree = (L - mean) - tree_step(p.r3[:, i], p.r4[:, i], ctx.lower, ctx.upper)
-            if perch_any[i]:
-                exploring = family_pull(xt[p.k[:, i], runs], twice_r2[:, i] * s.x[:, i], p.r1[:, i])
-                if tree_any[i]:
-                    exploring = np.where(family[:, i, None], exploring, on_tree)
-            elif tree_any[i]:
-                exploring = on_tree
-            if perch_any[i] or tree_any[i]:
-                new = np.where(far[:, i, None], exploring, new) if mixed_far[i] else exploring
-            xt[i] = new
-            if i:
-                np.add(sums[i], new, out=sums[i + 1])
-            else:
-                sums[1] = new
-        return xt.transpose(1, 0, 2).copy()
+            if begins[i]:
+                fused.begin(i, branch, scalars, start, prefix, rabbit, jump, lower, upper, self.clip_dives,
+                            mean, trial_y, trial_z)
+            take_y, take_z = self.dive_outcome(ctx, s.x[:, i], s.fit[:, i], trial_y, trial_z, diving[:, i]) \
+                if dive_any[i] else (stays, stays)
+            fused.finish(i, branch, scalars, k, start, current, prefix, rabbit, lower, upper, mean,
+                         trial_y, trial_z, take_y, take_z)
+        return current
 
-    def _dive(self, ctx, X, fX, Y, jump, diving, pair, rest):
-        """:meth:`rapid_dives` for one hawk, (R, D) arrays, the same calls: Y where taken, else Z where
-        taken, else ``rest`` (the hawk's start where it dives). ``pair`` (R, 2) is ``diving`` for a point
-        and for the fresh f(X) of ``reevaluate``. Runs that do not dive come back +inf from the context,
-        so ``f(Y) < f(X)`` is False for them without a mask."""
-        Z = Y + jump
-        if self.clip_dives:
-            Y, Z = ctx.clip(Y), ctx.clip(Z)
-        if self.reevaluate:
-            both = np.empty((ctx.n_runs, 2, ctx.dim))
-            both[:, 0], both[:, 1] = Y, X
-            F = ctx.evaluate(both, where=pair)
-            take_Y = F[:, 0] < F[:, 1]
-        else:
-            take_Y = ctx.evaluate(Y[:, None], where=diving[:, None])[:, 0] < fX
-        retry = diving & ~take_Y
-        if not retry.any():
-            return np.where(take_Y[:, None], Y, rest)
-        if self.reevaluate:
-            both = np.empty((ctx.n_runs, 2, ctx.dim))
-            both[:, 0], both[:, 1] = Z, X
-            F = ctx.evaluate(both, where=pair & retry[:, None])
-            take_Z = F[:, 0] < F[:, 1]
-        else:
-            take_Z = ctx.evaluate(Z[:, None], where=retry[:, None])[:, 0] < fX
-        return np.where(take_Y[:, None], Y, np.where(take_Z[:, None], Z, rest))
-
-    def plan(self, ctx, X, rabbit, E1: float) -> Plan:
-        """Every hawk's random numbers for one iteration (a fixed order), its branch, its own moves."""
+    def plan(self, ctx, E1: float) -> Plan:
+        """Every hawk's random numbers for one iteration, in a fixed order, and its branch."""
         N, D = ctx.pop_size, ctx.dim
         E = E1 * (2 * ctx.rng.random(N, 1) - 1)
         q, k = ctx.rng.random(N, 1), ctx.rng.integers(0, N, N)
         r1, r2, r3, r4, r = (ctx.rng.random(N, 1) for _ in range(5))
         J = 2 * (1 - ctx.rng.random(N, 1))
         S, u, v = ctx.rng.random(N, D), ctx.rng.normal(N, D), ctx.rng.normal(N, D)
-        near = np.abs(E) < 0.5
-        own_pull = pull(J * rabbit, X, E)  # shared by Eq. (4) and Eq. (7)
-        gap = rabbit - X  # shared by Eq. (4) and Eq. (6)
-        besieging = np.where(near, rabbit - E * np.abs(gap), gap - own_pull)  # hard_besiege, soft_besiege
         jump = levy_flight(u, v, self.beta, self.levy_scale)
         np.multiply(S, jump, out=jump)
-        return Plan(E=E, far=np.abs(E) >= 1, near=near, family=q < 0.5, still=r >= 0.5, k=k,
-                    r1=r1, r2=r2, r3=r3, r4=r4, J=J, jump=jump, besieging=besieging, own_dive=rabbit - own_pull)
+        return Plan(E=E, far=np.abs(E) >= 1, near=np.abs(E) < 0.5, family=q < 0.5, still=r >= 0.5, k=k,
+                    r1=r1, r2=r2, r3=r3, r4=r4, J=J, jump=jump)
 
     def move(self, ctx, X, fX, X_rand, mean, rabbit: Leader, p: Plan):
         """New positions of the hawks X (R, n, D) with fitness fX (R, n), each by its branch.
@@ -342,32 +278,44 @@ class HHO(Optimizer):
         L = rabbit.pos[:, None]
         exploring = np.where(p.family, perch_on_family(X_rand, X, p.r1, p.r2),
                              perch_on_tree(L, mean, p.r3, p.r4, ctx.lower, ctx.upper))
-        Y = np.where(p.near, dive(L, mean, p.E, p.J), p.own_dive)
+        besieging = np.where(p.near, hard_besiege(L, X, p.E), soft_besiege(L, X, p.E, p.J))
+        Y = np.where(p.near, dive(L, mean, p.E, p.J), dive(L, X, p.E, p.J))
         dived = self.rapid_dives(ctx, X, fX, Y, p.jump, (~p.far & ~p.still)[..., 0])
-        return np.where(p.far, exploring, np.where(p.still, p.besieging, dived))
+        return np.where(p.far, exploring, np.where(p.still, besieging, dived))
 
     def rapid_dives(self, ctx, X, fX, Y, jump, diving):
         """Eqs. (10)/(13): take Y if f(Y) < f(X), else Z = Y + S ∘ LF if f(Z) < f(X), else stay."""
         Z = Y + jump
         if self.clip_dives:
             Y, Z = ctx.clip(Y), ctx.clip(Z)
-        fY, fX_now = self.compare(ctx, Y, diving, X, fX)
-        take_Y = diving & (fY < fX_now)
-        fZ, fX_now = self.compare(ctx, Z, diving & ~take_Y, X, fX)
-        take_Z = diving & ~take_Y & (fZ < fX_now)
-        return np.where(take_Y[..., None], Y, np.where(take_Z[..., None], Z, X))
+        take_y, take_z = self.dive_outcome(ctx, X, fX, Y, Z, diving)
+        return np.where(take_y[..., None], Y, np.where(take_z[..., None], Z, X))
 
-    def compare(self, ctx, points, active, X, fX):
+    def dive_outcome(self, ctx, X, fX, Y, Z, diving):
+        """Which diving hawks take Y (f(Y) < f(X)) and which, failing that, take Z (f(Z) < f(X)).
+
+        Hawks X (..., D) with fitness fX from the last sweep; only the ``diving`` hawks are
+        evaluated and charged, Z only for those that failed with Y (the others' values come
+        back +inf, so ``f < f(X)`` is False for them without a mask).
+        """
+        fY, fX_now = self.compare(ctx, Y, X, fX, diving)
+        take_y = fY < fX_now
+        retry = diving & ~take_y
+        if not retry.any():
+            return take_y, retry
+        fZ, fX_now = self.compare(ctx, Z, X, fX, retry)
+        return take_y, fZ < fX_now
+
+    def compare(self, ctx, points, X, fX, active):
         """``f(points)`` and ``f(X)`` for the comparisons of Eqs. (10)/(13), for the ``active`` hawks only.
 
-        Inactive hawks are neither evaluated nor charged (their values come back
-        +inf). With ``reevaluate`` f(X) is a fresh call right after f(point), as
-        HHO.m's ``fobj(X1) < fobj(X(i,:))``.
+        Inactive hawks are neither evaluated nor charged (their values come back +inf). With
+        ``reevaluate`` f(X) is charged again right after f(point), as HHO.m's
+        ``fobj(X1) < fobj(X(i,:))`` (:meth:`Context.reevaluate`: the value it had in the sweep);
+        without, it is the fitness of the last sweep, uncharged.
         """
-        if not self.reevaluate:
-            return ctx.evaluate(points, where=active), fX
-        F = ctx.evaluate(np.stack([points, X], axis=-2), where=active[..., None])
-        return F[..., 0], F[..., 1]
+        f = ctx.evaluate(points, where=active)
+        return f, (ctx.reevaluate(X, fX, where=active) if self.reevaluate else fX)
 
     @staticmethod
     def sweep(ctx, x, rabbit: Leader) -> HHOState:
