@@ -212,12 +212,14 @@ class Context:
         if self.check_bounds:
             inside = np.all((p >= self.lower) & (p <= self.upper), axis=-1)
             runs, f, p = runs[inside], f[inside], p[inside]
-        order = np.lexsort((f, runs))  # by run, then value; stable, so ties keep evaluation order
-        runs, first = runs[order], np.ones(len(order), dtype=bool)
-        first[1:] = runs[1:] != runs[:-1]
-        best = order[first]
-        self.best_f[runs[first]] = f[best]
-        self.best_x[runs[first]] = p[best]
+        if len(runs) > 1 and (runs[1:] == runs[:-1]).any():  # several in a run: its first least value
+            order = np.lexsort((f, runs))  # by run, then value; stable, so ties keep evaluation order
+            first = np.ones(len(order), dtype=bool)
+            first[1:] = runs[order[1:]] != runs[order[:-1]]
+            best = order[first]
+            runs, f, p = runs[best], f[best], p[best]
+        self.best_f[runs] = f
+        self.best_x[runs] = p
 
 
 def _mask(where, shape) -> np.ndarray:

@@ -214,3 +214,28 @@ def test_clip_into_out_is_the_clip():
     expected = ctx.clip(X)
     assert ctx.clip(X, out=X) is X and np.array_equal(X, expected, equal_nan=True)
     assert np.array_equal(expected[0, 0], [-1, 0.5, 2])
+
+
+@pytest.mark.parametrize("check_bounds", [False, True])
+@pytest.mark.parametrize("masked", [False, True])
+def test_the_record_is_the_first_least_in_box_value_per_run_over_calls(check_bounds, masked):
+    """Against a point-by-point scan in evaluation order: ties (rounded values) and points outside the box."""
+    from harness.context import Context
+
+    def coarse(X):
+        return np.round(np.sum(X**2, axis=-1), 1)  # many exact ties
+
+    rng = np.random.default_rng(8)
+    problem = Function(coarse, name="coarse", dim=2, lower=-1, upper=1)
+    ctx = Context(problem, seeds=range(6), pop_size=5, T=1, check_bounds=check_bounds)
+    best_f, best_x = np.full(6, np.inf), np.full((6, 2), np.nan)
+    for _ in range(8):
+        X = rng.uniform(-1.3, 1.3, (6, 5, 2))
+        where = rng.random((6, 5)) < 0.6 if masked else np.ones((6, 5), bool)
+        ctx.evaluate(X, where=where if masked else None)
+        for r in range(6):
+            for j in np.flatnonzero(where[r]):
+                f = coarse(X[r, j])
+                if f < best_f[r] and (not check_bounds or np.all(np.abs(X[r, j]) <= 1)):
+                    best_f[r], best_x[r] = f, X[r, j]
+    assert np.array_equal(ctx.best_f, best_f) and np.array_equal(ctx.best_x, best_x, equal_nan=True)
