@@ -231,6 +231,9 @@ class HHO(Optimizer):
         Per hawk: :func:`~optimizers.metaheuristics.hho_fused.begin` (X_m and the dive points
         for the runs that need them), the dive's evaluations (:meth:`dive_outcome`, charged to
         the diving runs), :func:`~optimizers.metaheuristics.hho_fused.finish` (the new position).
+        Without an evaluation budget, and for a deterministic problem, the re-evaluations of X
+        (``reevaluate``) are charged in one call at the end of the sweep: their values are the
+        sweep's and they cannot change the record, so only a budget would make their order count.
         """
         from optimizers.metaheuristics import hho_fused as fused  # numba compiles on first use
 
@@ -246,14 +249,20 @@ class HHO(Optimizer):
         rabbit, jump, k = (np.ascontiguousarray(a) for a in (s.rabbit.pos, p.jump, p.k))
         lower, upper = (np.ascontiguousarray(np.broadcast_to(b, D), dtype=float) for b in (ctx.lower, ctx.upper))
         stays = np.zeros(R, dtype=bool)
+        deferred = self.reevaluate and ctx.max_evals is None and ctx.problem.deterministic
+        again = np.zeros((R, N, 2), dtype=bool) if deferred else None  # X charged again for Y, for Z
         for i in range(N):
             if begins[i]:
                 fused.begin(i, branch, scalars, start, prefix, rabbit, jump, lower, upper, self.clip_dives,
                             mean, trial_y, trial_z)
-            take_y, take_z = self.dive_outcome(ctx, s.x[:, i], s.fit[:, i], trial_y, trial_z, diving[:, i]) \
+            take_y, take_z = self.dive_outcome(ctx, s.x[:, i], s.fit[:, i], trial_y, trial_z, diving[:, i],
+                                               None if again is None else again[:, i]) \
                 if dive_any[i] else (stays, stays)
             fused.finish(i, branch, scalars, k, start, current, prefix, rabbit, lower, upper, mean,
                          trial_y, trial_z, take_y, take_z)
+        if deferred:
+            ctx.reevaluate(np.broadcast_to(s.x[:, :, None], (R, N, 2, D)), np.broadcast_to(s.fit[..., None], (R, N, 2)),
+                           where=again)
         return current
 
     def plan(self, ctx, E1: float) -> Plan:
@@ -291,31 +300,38 @@ class HHO(Optimizer):
         take_y, take_z = self.dive_outcome(ctx, X, fX, Y, Z, diving)
         return np.where(take_y[..., None], Y, np.where(take_z[..., None], Z, X))
 
-    def dive_outcome(self, ctx, X, fX, Y, Z, diving):
+    def dive_outcome(self, ctx, X, fX, Y, Z, diving, again=None):
         """Which diving hawks take Y (f(Y) < f(X)) and which, failing that, take Z (f(Z) < f(X)).
 
         Hawks X (..., D) with fitness fX from the last sweep; only the ``diving`` hawks are
         evaluated and charged, Z only for those that failed with Y (the others' values come
-        back +inf, so ``f < f(X)`` is False for them without a mask).
+        back +inf, so ``f < f(X)`` is False for them without a mask). ``again`` (..., 2), if
+        given, collects the re-evaluations of X to charge later (see :meth:`compare`).
         """
-        fY, fX_now = self.compare(ctx, Y, X, fX, diving)
+        fY, fX_now = self.compare(ctx, Y, X, fX, diving, None if again is None else again[..., 0])
         take_y = fY < fX_now
         retry = diving & ~take_y
         if not retry.any():
             return take_y, retry
-        fZ, fX_now = self.compare(ctx, Z, X, fX, retry)
+        fZ, fX_now = self.compare(ctx, Z, X, fX, retry, None if again is None else again[..., 1])
         return take_y, fZ < fX_now
 
-    def compare(self, ctx, points, X, fX, active):
+    def compare(self, ctx, points, X, fX, active, again=None):
         """``f(points)`` and ``f(X)`` for the comparisons of Eqs. (10)/(13), for the ``active`` hawks only.
 
         Inactive hawks are neither evaluated nor charged (their values come back +inf). With
         ``reevaluate`` f(X) is charged again right after f(point), as HHO.m's
-        ``fobj(X1) < fobj(X(i,:))`` (:meth:`Context.reevaluate`: the value it had in the sweep);
-        without, it is the fitness of the last sweep, uncharged.
+        ``fobj(X1) < fobj(X(i,:))`` (:meth:`Context.reevaluate`: the value it had in the sweep),
+        or, if ``again`` is given, marked there to be charged later; without ``reevaluate`` it is
+        the fitness of the last sweep, uncharged.
         """
         f = ctx.evaluate(points, where=active)
-        return f, (ctx.reevaluate(X, fX, where=active) if self.reevaluate else fX)
+        if not self.reevaluate:
+            return f, fX
+        if again is not None:
+            again[...] = active
+            return f, fX
+        return f, ctx.reevaluate(X, fX, where=active)
 
     @staticmethod
     def sweep(ctx, x, rabbit: Leader) -> HHOState:
