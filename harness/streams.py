@@ -2,7 +2,8 @@
 
 Each run owns two ``numpy.random.Generator`` (PCG64) streams spawned from its
 seed's ``SeedSequence``: one of uniform doubles and one of standard normals
-(the Generator's ziggurat). A draw of shape ``s`` for a batch of R runs takes the
+(the Generator's ziggurat, filled by compiled code with the same numbers:
+:mod:`harness.normals`). A draw of shape ``s`` for a batch of R runs takes the
 next ``prod(s)`` values of every run's stream and returns them as ``(R, *s)``.
 Because every run of a batch takes the same number of values per call, seed 17
 sees the same numbers alone or in a batch of 100, bit for bit.
@@ -19,6 +20,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+
+def _standard_normals(g, out) -> None:
+    """``g.standard_normal(out=out)``, the same numbers, compiled (:mod:`harness.normals`)."""
+    from harness.normals import fill  # numba loads on the first block of normals
+
+    fill(g, out)
 
 
 class _Stream:
@@ -53,7 +61,7 @@ class Streams:
         self._uniforms = _Stream([np.random.Generator(np.random.PCG64(c[0])) for c in children],
                                  lambda g, out: g.random(out=out), block)
         self._normals = _Stream([np.random.Generator(np.random.PCG64(c[1])) for c in children],
-                                lambda g, out: g.standard_normal(out=out), block)
+                                _standard_normals, block)
 
     @property
     def n_runs(self) -> int:

@@ -77,3 +77,15 @@ def test_integers_cover_the_range_uniformly():
 def test_permutations_are_permutations():
     p = Streams(range(50)).permutation(9)
     assert np.array_equal(np.sort(p, axis=1), np.tile(np.arange(9), (50, 1)))
+
+
+def test_compiled_normals_are_the_generators_numbers_and_leave_it_in_the_same_state():
+    from harness.normals import fill
+
+    for seed in range(5):
+        ours, numpys = (np.random.Generator(np.random.PCG64(seed)) for _ in range(2))
+        out, expected = np.empty(200_000), np.empty(200_000)
+        fill(ours, out)  # 200,000 normals reach the ziggurat's rare tail path about 1,400 times
+        numpys.standard_normal(out=expected)
+        assert np.array_equal(out, expected)
+        assert np.array_equal(ours.standard_normal(7), numpys.standard_normal(7))  # the same state after

@@ -298,10 +298,12 @@ class AEDBO(DBO):
         fMin = np.where(better, fU, s.fMin)
         pX, pFit = s.pX, s.pFit
         if self.mutant_joins_population:
-            holder = np.arange(pFit.shape[1]) == np.argmin(pFit, axis=1)[:, None]
-            joins = holder & better[:, None]
-            pX = np.where(joins[..., None], U[:, None, :], pX)
-            pFit = np.where(joins, fU[:, None], pFit)
+            # The mutant overwrites one row per accepting run: the first beetle of least personal-best fitness.
+            runs = np.flatnonzero(better)
+            holder = np.argmin(pFit[runs], axis=1)
+            pX, pFit = pX.copy(), pFit.copy()
+            pX[runs, holder] = U[runs]
+            pFit[runs, holder] = fU[runs]
         return dataclasses.replace(s, pX=pX, pFit=pFit, bestX=bestX, fMin=fMin)
 
 

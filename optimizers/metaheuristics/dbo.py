@@ -106,7 +106,8 @@ def region(centre, R, ctx, swap: bool):
 
 def breeding(local, pX, lo, hi, b1, b2):
     """Eq. (4): B_i(t+1) = X* + b1 (B_i - Lb*) + b2 (B_i - Ub*), summed as DBO.m does (in place)."""
-    return local + _pulls(pX, lo, hi, b1, b2)
+    out = _pulls(pX, lo, hi, b1, b2)
+    return np.add(local, out, out=out)
 
 
 def _pulls(pX, lo, hi, c1, c2):
@@ -212,8 +213,8 @@ class DBO(Optimizer):
         )
         if self.dance_exclusion:
             moved = np.where(obstacle & ((degrees == 90) | (degrees == 180)), pX, moved)
-        x[:, :n1] = ctx.clip(moved)
-        fit[:, :n1] = ctx.evaluate(x[:, :n1])
+        x[:, :n1] = moved = ctx.clip(moved)
+        fit[:, :n1] = ctx.evaluate(moved)  # the contiguous copy: the objective need not gather strided rows
 
         # The local best X* after rolling, and the two regions (Eqs. 3, 5).
         if self.leaders_from_trials:
