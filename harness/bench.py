@@ -536,16 +536,25 @@ NOTES = ["## Reading these numbers", "",
          "What sets the cost, from the profiles behind issue 6 (cProfile and line_profiler; the fixes kept every "
          "transcription test bit for bit):", "",
          "- **Random numbers.** Every draw comes from each run's own PCG64 stream (so seed 17 is the same alone or "
-         "in a batch), and normals (the Generator's ziggurat) cost about four uniforms each. HHO draws its Lévy "
-         "step's S, u, v for every hawk and coordinate each iteration, as HHO.m's order is reproduced; that alone is "
-         "about a quarter of its time. GWO draws six uniforms per coordinate.",
+         "in a batch): about 2.7 ns per uniform here. NumPy's ziggurat costs 10.5 ns per normal on this machine (a "
+         "call into the bit generator and an unpredictable branch on the sign per number); the normal blocks are "
+         "now filled by numba's port of the same ziggurat (`harness/normals.py`), which gives the same numbers and "
+         "leaves the generator in the same state (tested on a million draws) at 5 ns. HHO draws its Lévy step's S, "
+         "u, v for every hawk and coordinate each iteration (so that the draws never depend on the data); GWO draws "
+         "six uniforms per coordinate: both are mostly random numbers at R = 100.",
          "- **HHO's in-place sweep** (HHO.m's hawk-by-hawk update, `in_place=True`, the default and exact) is a "
-         "loop over the N hawks: X_m after hawk i moved is a sequential sum (the exact bits of NumPy's mean), and "
-         "each hawk may make two masked evaluations (about 60 objective calls per iteration, against 1 or 2 for the "
-         "others). Per hawk, the cost is about fifty passes over an (R, D) array, one third of them X_m's running "
-         "sum. The context evaluates a masked call for all R runs (a problem may carry per-run parameters along the "
-         "leading axis, so runs cannot be dropped), so on f5 the sines of the runs that do not dive are computed "
-         "and thrown away: the objective is then a large share of HHO's time.",
+         "loop over the N hawks: hawk i reads X_m and X_rand after the hawks before it moved, and a diving hawk's "
+         "move depends on evaluations made in between, so it cannot be vectorised over hawks. In NumPy each hawk "
+         "cost about fifty calls on (R, D) arrays (about 150 µs at R = 100, with X_m re-summed over the hawks not "
+         "yet moved); the profile pointed there and at the context, so: the sweep is two compiled calls per hawk "
+         "(`optimizers/metaheuristics/hho_fused.py`, numba, tested bit for bit against the NumPy reference "
+         "`HHO.in_place_reference`), in which each run computes only the move it makes; a masked evaluation of a "
+         "pointwise problem computes only the charged points (before, all R runs, the rest thrown away: on f5 most "
+         "of the sines); and HHO.m's re-evaluations `fobj(X(i,:))` are charged as the code makes them but, the "
+         "objective being deterministic, not recomputed (`Context.reevaluate`). Before these changes HHO took "
+         "42.9, 64.0 and 34.3 ms per run on f1, f5 and f12 (16x, 12x and 24x against mealpy). What remains per "
+         "hawk is the context's bookkeeping of one or two masked evaluations; the rest is random numbers and, on "
+         "f5, the sines of about 26,000 points per run (16 ns each: NumPy's float64 sine is scalar libm).",
          "- **The objective.** f5 costs a square root and a sine per coordinate, f1 a square; mealpy's cost is "
          "per-point Python overhead and hardly depends on the function, so the f5 pairs have the lowest ratios and "
          "f12 (D = 6) the highest.",
