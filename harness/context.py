@@ -193,33 +193,27 @@ class Context:
         return F
 
     def _record(self, points: np.ndarray, F: np.ndarray) -> None:
-        """Keep each run's best charged point of ``points`` (R, n, D) with values ``F`` (R, n)."""
-        if F.shape[1] == 0:
-            return
-        candidate = F < self.best_f[:, None]
-        if candidate.any():
-            runs, cols = np.nonzero(candidate)
-            self._record_points(runs, F[runs, cols], points[runs, cols])
+        """Keep each run's best charged point of ``points`` (R, n, D) with values ``F`` (R, n).
 
-    def _record_points(self, runs, f, p) -> None:
-        """Update the records from candidates: values ``f`` at points ``p`` of ``runs``, each below its run's record.
-
-        ``runs`` is ascending and, within a run, in evaluation order. With ``check_bounds`` only
-        points inside the box count; the first point of least value per run becomes its record.
-        The (costly) box test is made for the candidates alone; the result is the same as
-        testing every point first.
+        The first point of least value per run replaces the record if strictly better. With
+        ``check_bounds`` points outside the box do not count; only points below the record could
+        change it, so the (costly) box test is made for those alone.
         """
+        candidate = F < self.best_f[:, None]
+        if not candidate.any():
+            return
         if self.check_bounds:
-            inside = np.all((p >= self.lower) & (p <= self.upper), axis=-1)
-            runs, f, p = runs[inside], f[inside], p[inside]
-        if len(runs) > 1 and (runs[1:] == runs[:-1]).any():  # several in a run: its first least value
-            order = np.lexsort((f, runs))  # by run, then value; stable, so ties keep evaluation order
-            first = np.ones(len(order), dtype=bool)
-            first[1:] = runs[order[1:]] != runs[order[:-1]]
-            best = order[first]
-            runs, f, p = runs[best], f[best], p[best]
-        self.best_f[runs] = f
-        self.best_x[runs] = p
+            runs, cols = np.nonzero(candidate)
+            outside = ~np.all((points[runs, cols] >= self.lower) & (points[runs, cols] <= self.upper), axis=-1)
+            if outside.any():
+                F = F.copy()
+                F[runs[outside], cols[outside]] = np.inf
+        i = np.argmin(F, axis=1)
+        f = F[self._rows, i]
+        better = f < self.best_f
+        if better.any():
+            self.best_f[better] = f[better]
+            self.best_x[better] = points[self._rows[better], i[better]]
 
 
 def _mask(where, shape) -> np.ndarray:
