@@ -555,14 +555,26 @@ NOTES = ["## Reading these numbers", "",
          "42.9, 64.0 and 34.3 ms per run on f1, f5 and f12 (16x, 12x and 24x against mealpy). What remains per "
          "hawk is the context's bookkeeping of one or two masked evaluations; the rest is random numbers and, on "
          "f5, the sines of about 26,000 points per run (16 ns each: NumPy's float64 sine is scalar libm).",
+         "- **The worst three by overhead** (the table below: GWO, SSA, then FOA and WOA), profiled at R = 100 on "
+         "f1. GWO: 44% random numbers (six uniforms per coordinate and iteration, the three r1 and r2 of Eqs. "
+         "3.3-3.4), 27% its three encircling pulls, already computed in place in two arrays. SSA: 24% the "
+         "scroungers' and scouts' rules (Eqs. 4, 5) on gathered (R, 24, D) and (R, 20, D) blocks, 16% random "
+         "numbers, then clipping and the gathers. FOA: 33% random numbers (two per coordinate), 21% the flight, 17% "
+         "the smell judgement. What is left is the arithmetic of the equations in their floating-point order and "
+         "the random numbers; compiled code went where the profile proved it pays (HHO's sweep, the normals).",
          "- **The objective.** f5 costs a square root and a sine per coordinate, f1 a square; mealpy's cost is "
          "per-point Python overhead and hardly depends on the function, so the f5 pairs have the lowest ratios and "
          "f12 (D = 6) the highest.",
-         "- **Batching.** At R = 1 a run costs the per-call overhead of the NumPy calls of an iteration (several "
-         "dozen for DBO, a few microseconds each); at R = 100 it costs the per-number work, close to the streaming "
-         "floor "
-         "(random numbers and a few tens of passes over the arrays). Their ratio is the gain; larger batches do not "
-         "raise it further.",
+         "- **Batching.** At R = 1 a run costs the per-call overhead of the NumPy calls of an iteration (about "
+         "140 µs for DBO: some seventy calls of one to three microseconds); at R = 100 it costs the per-number "
+         "work (about 16 µs per run for DBO: 3.6 µs of random numbers, 2.4 µs of objective and bookkeeping, 1.4 µs "
+         "of the per-iteration calls shared by the batch, and 8 µs of array arithmetic, some twenty-five streaming "
+         "passes' worth over (R, N, D), which the equations need in their floating-point order). Their ratio is the gain, and it is bounded by that split: "
+         "fusing operations (fewer calls) lowers both sides, so it does not raise the ratio; only less work per "
+         "number does. DBO stays a little under 10x: every per-number saving left (avoiding the trial copy, "
+         "writing clamps into the position array, computing the dance only for the runs that meet an obstacle) "
+         "was measured and gives under 0.5 µs, or costs more calls at R = 1 than it saves. Larger batches do not "
+         "raise the ratio further (the arrays leave the L2 cache).",
          "- **Growth.** The batch's time per iteration grows linearly in R, N and D once the overhead is amortised; "
          "the last step of each grid is a little worse than linear because the arrays outgrow the per-core L2 cache "
          "(2 MiB on this machine; 0.7 MB per array at the centre, 2.4 MB at 100 and 7 to 24 MB at the largest "
