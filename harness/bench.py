@@ -555,12 +555,13 @@ NOTES = ["## Reading these numbers", "",
          "42.9, 64.0 and 34.3 ms per run on f1, f5 and f12 (16x, 12x and 24x against mealpy). What remains per "
          "hawk is the context's bookkeeping of one or two masked evaluations; the rest is random numbers and, on "
          "f5, the sines of about 26,000 points per run (16 ns each: NumPy's float64 sine is scalar libm).",
-         "- **The worst three by overhead** (the table below: GWO, SSA, then FOA and WOA), profiled at R = 100 on "
-         "f1. GWO: 44% random numbers (six uniforms per coordinate and iteration, the three r1 and r2 of Eqs. "
+         "- **The worst by overhead** (the table above: GWO and SSA, then PSO, FOA and WOA within a few tenths of "
+         "each other, their order changing from run to run), profiled at R = 100 on f1. GWO: 44% random numbers (six uniforms per coordinate and iteration, the three r1 and r2 of Eqs. "
          "3.3-3.4), 27% its three encircling pulls, already computed in place in two arrays. SSA: 24% the "
          "scroungers' and scouts' rules (Eqs. 4, 5) on gathered (R, 24, D) and (R, 20, D) blocks, 16% random "
-         "numbers, then clipping and the gathers. FOA: 33% random numbers (two per coordinate), 21% the flight, 17% "
-         "the smell judgement. What is left is the arithmetic of the equations in their floating-point order and "
+         "numbers, then clipping and the gathers. PSO: 34% the velocity update (nine operations in place, two of "
+         "them against the broadcast global best), 30% random numbers (two per coordinate). FOA: 33% random numbers "
+         "(two per coordinate), 21% the flight, 17% the smell judgement. What is left is the arithmetic of the equations in their floating-point order and "
          "the random numbers; compiled code went where the profile proved it pays (HHO's sweep, the normals).",
          "- **The objective.** f5 costs a square root and a sine per coordinate, f1 a square; mealpy's cost is "
          "per-point Python overhead and hardly depends on the function, so the f5 pairs have the lowest ratios and "
