@@ -46,6 +46,7 @@ Evaluations: N at initialisation and N per iteration (15,030 for 30 x 500).
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 
@@ -67,11 +68,13 @@ class DBOState:
     fMin: np.ndarray
 
 
-def role_bounds(pop_size: int, roles) -> tuple[int, int, int]:
+@functools.lru_cache(maxsize=64)
+def role_bounds(pop_size: int, roles: tuple) -> tuple[int, int, int]:
     """Ends of the rolling, breeding and foraging rows for a population of N.
 
     The role proportions are scaled to N and the cumulative boundaries rounded;
     thieves take the rest. ``roles=(6, 6, 7, 11)`` gives (6, 12, 19) at N = 30.
+    Cached: the same for every iteration of a run.
     """
     share = np.cumsum(roles)[:3] / np.sum(roles)
     n1, n2, n3 = matlab_round(pop_size * share)
