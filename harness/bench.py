@@ -567,12 +567,13 @@ NOTES = ["## Reading these numbers", "",
          "per-point Python overhead and hardly depends on the function, so the f5 pairs have the lowest ratios and "
          "f12 (D = 6) the highest.",
          "- **Batching.** At R = 1 a run costs the per-call overhead of the NumPy calls of an iteration (about "
-         "140 µs for DBO: some seventy calls of one to three microseconds); at R = 100 it costs the per-number "
+         "130 µs for DBO: some seventy calls of one to three microseconds); at R = 100 it costs the per-number "
          "work (about 16 µs per run for DBO: 3.6 µs of random numbers, 2.4 µs of objective and bookkeeping, 1.4 µs "
          "of the per-iteration calls shared by the batch, and 8 µs of array arithmetic, some twenty-five streaming "
          "passes' worth over (R, N, D), which the equations need in their floating-point order). Their ratio is the gain, and it is bounded by that split: "
          "fusing operations (fewer calls) lowers both sides, so it does not raise the ratio; only less work per "
-         "number does. DBO stays a little under 10x: every per-number saving left (avoiding the trial copy, "
+         "number does. DBO stays under 10x (caching its role bounds, the same every iteration, took 12% off R = 1 "
+         "and so lowered the ratio: the faster code was kept); every per-number saving left (avoiding the trial copy, "
          "writing clamps into the position array, computing the dance only for the runs that meet an obstacle) "
          "was measured and gives under 0.5 µs, or costs more calls at R = 1 than it saves. Larger batches do not "
          "raise the ratio further (the arrays leave the L2 cache).",
