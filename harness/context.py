@@ -130,9 +130,7 @@ class Context:
                     self.nonfinite += np.bincount(np.nonzero(active)[0][~finite], minlength=R)
                     f = np.where(finite, f, np.inf)
                 F[active] = f
-            self.evals += np.add.reduce(active, axis=1)  # of booleans: a count (faster than sum())
-            self._record(points, F)
-            return F.reshape(shape[:-1])
+            charged = np.add.reduce(active, axis=1)  # of booleans: a count (faster than sum())
         else:
             F = self._values(points)
             charged = np.add.reduce(active, axis=1)

@@ -129,24 +129,14 @@ def levy_flight(u, v, beta: float, scale: float):
     return step if scale == 1 else scale * step  # 1.0 x is x, bit for bit
 
 
-def family_pull(X_rand, twice_r2_x, r1):
-    """Eq. (1), q < 0.5, given ``2 r2 X``: X_rand - r1 |X_rand - 2 r2 X|."""
-    return X_rand - r1 * np.abs(X_rand - twice_r2_x)
-
-
 def perch_on_family(X_rand, X, r1, r2):
     """Eq. (1), q < 0.5: X = X_rand - r1 |X_rand - 2 r2 X|."""
-    return family_pull(X_rand, 2 * r2 * X, r1)
-
-
-def tree_step(r3, r4, lower, upper):
-    """Eq. (1)'s random step away from the family, r3 (LB + r4 (UB - LB)), as HHO.m writes it."""
-    return r3 * ((upper - lower) * r4 + lower)
+    return X_rand - r1 * np.abs(X_rand - 2 * r2 * X)
 
 
 def perch_on_tree(rabbit, mean, r3, r4, lower, upper):
     """Eq. (1), q >= 0.5: X = (X_rabbit - X_m) - r3 (LB + r4 (UB - LB)), as HHO.m writes it."""
-    return (rabbit - mean) - tree_step(r3, r4, lower, upper)
+    return (rabbit - mean) - r3 * ((upper - lower) * r4 + lower)
 
 
 def pull(jump_rabbit, target, E):

@@ -92,7 +92,7 @@ def finish(i, branch, scalars, k, start, current, prefix, rabbit, lower, upper, 
         b = branch[r, i]
         E, J = scalars[r, i, 0], scalars[r, i, 1]
         L, X, x = rabbit[r], start[r, i], current[r, i]
-        if b == PERCH_ON_FAMILY:  # family_pull(X_rand, 2 r2 X, r1), Eq. (1)
+        if b == PERCH_ON_FAMILY:  # perch_on_family(), Eq. (1)
             r1, twice_r2, X_rand = scalars[r, i, 2], 2 * scalars[r, i, 3], current[r, k[r, i]]
             for d in range(D):
                 x[d] = X_rand[d] - r1 * abs(X_rand[d] - twice_r2 * X[d])
