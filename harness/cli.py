@@ -1,7 +1,12 @@
-"""The ``beetlebench`` command line: list, run, report, export.
+"""The ``beetlebench`` command line: the one place that wires the wings into commands.
 
-Bad input (an unknown name, a malformed experiment, a store that is not one)
-gets one line on stderr naming the problem, and exit code 2.
+Every command parses its arguments, calls the wing that does the work and prints what it did; none
+holds logic of its own. ``run`` and ``report`` take any kind of experiment (benchmark or trajectory)
+and dispatch on its kind; ``trajectory`` and ``trajectory-report`` are their aliases for closed loops,
+which also take a single scenario (``posture1``..``posture4``).
+
+Bad input (an unknown name, a malformed experiment, a store that is not one) gets one line on stderr
+naming the problem, and exit code 2.
 """
 
 from __future__ import annotations
@@ -13,12 +18,37 @@ from pathlib import Path
 
 import optimizers
 import problems
-from harness import experiment as experiments
-from harness import canonical, execute, executors, iohprofiler, report, trajectory_cli
-from harness.store import DEFAULT_PATH, Store, StoreError
+from harness import bench, report
+from harness.report import canonical, export, iohprofiler
+from harness.run import execute, executors
+from harness.run import experiment as experiments
+from harness.run.store import DEFAULT_PATH, Store, StoreError
+from harness.trajectory import execute as trajectory_execute
+from harness.trajectory import experiment as trajectory_experiments
+from harness.trajectory import report as trajectory_report
+from harness.trajectory.store import TrajectoryStore
+from problems import trajectory as scenarios
 
 USER_ERRORS = (ValueError, LookupError, TypeError, StoreError, sqlite3.DatabaseError, optimizers.PluginError,
                ImportError, ConnectionError)
+
+DESCRIPTION = """\
+beetlebench: benchmark swarm metaheuristics against each other and against exact solvers, with many
+seeds, a durable results store, significance tests and reports beside the published numbers.
+
+Start with `beetlebench reproduce` (the AEDBO paper's experiments), `beetlebench list`, or
+`beetlebench run smoke`. `beetlebench COMMAND --help` shows a command's options."""
+
+PAPER_EXPERIMENTS = ("paper-table2", "paper-table3", "paper-trajectory")
+BATCH_SIZE = {"benchmark": 50, "trajectory": 20}  # seeds per task; a trajectory batch runs in lockstep
+
+# Options that belong to one kind of experiment (dest -> flag); given for the other kind, they are an error.
+TRAJECTORY_ONLY = {"controllers": "--controllers", "duration": "--duration", "iterations": "--iterations",
+                   "pop_size": "--pop-size", "horizon": "--horizon", "start": "--start",
+                   "no_reference": "--no-reference"}
+BENCHMARK_RUN_ONLY = {"scheduler": "--scheduler", "dask_local": "--dask-local", "shard": "--shard"}
+BENCHMARK_REPORT_ONLY = {"data": "--data", "results": "--results", "canonical": "--canonical",
+                         "reference": "--reference", "against": "--against", "iohprofiler": "--iohprofiler"}
 
 
 def main(argv=None) -> int:
@@ -37,8 +67,12 @@ def main(argv=None) -> int:
         return 130
 
 
+# -- the parser -----------------------------------------------------------------------------------------
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="beetlebench", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="beetlebench", description=DESCRIPTION,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--debug", action="store_true", help="show tracebacks instead of one-line errors")
     sub = parser.add_subparsers(required=True, metavar="COMMAND")
 
@@ -46,69 +80,71 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("what", nargs="?", choices=["optimizers", "problems", "experiments"], help="only this section")
     p.set_defaults(command=cmd_list)
 
-    p = sub.add_parser("run", help="run an experiment (built-in name or FILE.toml); resumes where it stopped")
+    p = sub.add_parser("run", help="run an experiment of either kind (built-in name or FILE.toml); resumes where "
+                                   "it stopped")
     p.add_argument("experiment")
-    p.add_argument("--seeds", help="override the seeds: 0..99, 3,5,8 or 17")
+    _run_options(p)
+    _benchmark_run_options(p)
+    _trajectory_options(p, group=True)
+    p.set_defaults(command=cmd_run)
+
+    p = sub.add_parser("report", help="the report of an experiment of either kind: from the store or, for a "
+                                      "benchmark without one, from its canonical data in results/NAME")
+    p.add_argument("experiment")
+    p.add_argument("--seeds", help="override the seeds, as for run")
+    p.add_argument("--out", type=Path, help="folder to write the report into (default reports/NAME)")
+    _store_option(p)
+    _benchmark_report_options(p)
+    _trajectory_options(p, group=True)
+    p.set_defaults(command=cmd_report)
+
+    p = sub.add_parser("trajectory", help="closed-loop UAV runs on a scenario or a trajectory experiment "
+                                          "(as `run`); resumable")
+    p.add_argument("experiment", metavar="SCENARIO",
+                   help=f"{', '.join(scenarios.available())}, or a trajectory experiment (name or FILE.toml)")
+    _run_options(p)
+    _trajectory_options(p)
+    p.set_defaults(command=cmd_trajectory)
+
+    p = sub.add_parser("trajectory-report", help="the report of a scenario run before, or of a trajectory "
+                                                 "experiment (as `report`)")
+    p.add_argument("experiment", metavar="SCENARIO",
+                   help="a trajectory experiment (name or FILE.toml), or a scenario run before (with the options it "
+                        "was run with)")
+    p.add_argument("--seeds", help="the metaheuristics' seeds, as for run")
+    p.add_argument("--out", type=Path, help="folder for index.md and the figures (default reports/NAME)")
+    _store_option(p)
+    _trajectory_options(p)
+    p.set_defaults(command=cmd_trajectory_report)
+
+    p = sub.add_parser("reproduce", help="the paper's experiments (Tables 2 and 3, Figs 10-13) and their reports, "
+                       "resumable")
     p.add_argument("--workers", type=int, help="worker processes (default: all cores)")
-    p.add_argument("--batch-size", type=int, default=50, help="seeds per task (default 50)")
+    p.add_argument("--batch-size", type=int, help="seeds per task (default 50; 20 for closed loops)")
     _store_option(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster, e.g. tcp://10.0.0.5:8786")
-    p.add_argument("--dask-local", type=int, metavar="N", help="run on a Dask LocalCluster of N workers")
-    p.add_argument("--shard", metavar="I/N", help="only the I-th of N disjoint slices of the seeds (1-based)")
-    p.set_defaults(command=cmd_run)
+    p.set_defaults(command=cmd_reproduce)
 
     p = sub.add_parser("merge", help="combine stores (e.g. from --shard runs) into --store")
     p.add_argument("sources", nargs="+", type=Path, metavar="STORE")
     _store_option(p)
     p.set_defaults(command=cmd_merge)
 
-    p = sub.add_parser("reproduce", help="the paper's experiments (Tables 2 and 3, Figs 10-13) and their reports, "
-                       "resumable")
-    p.add_argument("--workers", type=int, help="worker processes (default: all cores)")
-    p.add_argument("--batch-size", type=int, default=50, help="seeds per task (default 50)")
-    _store_option(p)
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(command=cmd_reproduce, seeds=None, out=None, shard=None, scheduler=None, dask_local=None)
-
-    p = sub.add_parser("report", help="the report of an experiment (Markdown, HTML, LaTeX, figures) from the store "
-                       "or, without one, from its canonical data in results/NAME")
-    p.add_argument("experiment")
-    p.add_argument("--seeds", help="override the seeds, as for run")
-    p.add_argument("--out", type=Path, help="folder to write the report into (default reports/NAME)")
-    _store_option(p)
-    p.add_argument("--data", choices=["auto", "store", "canonical"], default="auto",
-                   help="read the runs from the store, or from the canonical data (default: the store when it has "
-                        "runs of the experiment, else the canonical data)")
-    p.add_argument("--results", type=Path, default=canonical.DEFAULT_ROOT,
-                   help=f"folder of the canonical data (default {canonical.DEFAULT_ROOT})")
-    p.add_argument("--canonical", action="store_true",
-                   help="also write the canonical data (RESULTS/NAME) from the store, to commit beside the report")
-    p.add_argument("--reference", default=report.DEFAULT_REFERENCE,
-                   help=f"the algorithm the others are tested against (default {report.DEFAULT_REFERENCE})")
-    p.add_argument("--against", metavar="EXPERIMENT",
-                   help="compare with another experiment's results, function by function (e.g. paper-table2)")
-    p.add_argument("--iohprofiler", type=Path, metavar="DIR",
-                   help="also export the runs in IOHprofiler's format into DIR, for IOHanalyzer")
-    p.set_defaults(command=cmd_report)
-
     p = sub.add_parser("export", help="write the stored runs as a tidy table")
     p.add_argument("experiment", nargs="?", help="only this experiment's runs (default: everything stored)")
-    p.add_argument("--format", choices=["parquet", "csv"], default="parquet")
+    p.add_argument("--format", choices=export.FORMATS, default="parquet")
     p.add_argument("--out", type=Path, help="output file (default results/EXPERIMENT.FORMAT)")
     p.add_argument("--traces", action="store_true", help="also write the convergence traces (long format)")
     _store_option(p)
     p.set_defaults(command=cmd_export)
 
-    trajectory_cli.add_parser(sub)
-
     p = sub.add_parser("bench", help="speed: against mealpy, scaling with seeds/population/dimension, overhead "
                        "beyond the objective; --report writes reports/performance")
     p.add_argument("--report", action="store_true", help="write index.md, bench.json and the scaling plot into --out")
-    p.add_argument("--out", type=Path, default=Path("reports") / "performance",
-                   help="folder of the report (default reports/performance)")
+    p.add_argument("--out", type=Path, default=bench.settings.DEFAULT_OUT,
+                   help=f"folder of the report (default {bench.settings.DEFAULT_OUT})")
     p.add_argument("--quick", action="store_true", help="a small subset with tiny budgets (a smoke test)")
-    p.add_argument("--only", metavar="PARTS", help="comma-separated parts: mealpy, scaling, overhead (default all)")
+    p.add_argument("--only", metavar="PARTS", help=f"comma-separated parts: {', '.join(bench.PARTS)} (default all)")
     p.add_argument("--repeats", type=int, help="repeats per measurement (default 3; 1 with --quick)")
     p.add_argument("--paper", action="store_true",
                    help="also time `run paper-table2` and `run paper-table3` on a fresh store (minutes)")
@@ -120,17 +156,119 @@ def _store_option(p) -> None:
     p.add_argument("--store", type=Path, default=DEFAULT_PATH, help=f"SQLite results store (default {DEFAULT_PATH})")
 
 
+def _run_options(p) -> None:
+    p.add_argument("--seeds", help="override the seeds: 0..99, 3,5,8 or 17")
+    p.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    p.add_argument("--batch-size", type=int, help="seeds per task (default 50; 20 for closed loops, in lockstep)")
+    _store_option(p)
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _benchmark_run_options(p) -> None:
+    g = p.add_argument_group("benchmark experiments only")
+    g.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster, e.g. tcp://10.0.0.5:8786")
+    g.add_argument("--dask-local", type=int, metavar="N", help="run on a Dask LocalCluster of N workers")
+    g.add_argument("--shard", metavar="I/N", help="only the I-th of N disjoint slices of the seeds (1-based)")
+
+
+def _benchmark_report_options(p) -> None:
+    g = p.add_argument_group("benchmark experiments only")
+    g.add_argument("--data", choices=canonical.SOURCES,
+                   help="read the runs from the store, or from the canonical data (default auto: the store when it "
+                        "has runs of the experiment, else the canonical data)")
+    g.add_argument("--results", type=Path,
+                   help=f"folder of the canonical data (default {canonical.DEFAULT_ROOT})")
+    g.add_argument("--canonical", action="store_true",
+                   help="also write the canonical data (RESULTS/NAME) from the store, to commit beside the report")
+    g.add_argument("--reference",
+                   help=f"the algorithm the others are tested against (default {report.DEFAULT_REFERENCE})")
+    g.add_argument("--against", metavar="EXPERIMENT",
+                   help="compare with another experiment's results, function by function (e.g. paper-table2)")
+    g.add_argument("--iohprofiler", type=Path, metavar="DIR",
+                   help="also export the runs in IOHprofiler's format into DIR, for IOHanalyzer")
+
+
+def _trajectory_options(p, group: bool = False) -> None:
+    """What selects closed-loop runs: the same for running them and for reporting them."""
+    g = p.add_argument_group("trajectory experiments only") if group else p
+    default = ",".join(trajectory_experiments.DEFAULT_CONTROLLERS)
+    g.add_argument("--controllers", help=f"comma-separated registered optimizers (scenario default: {default})")
+    g.add_argument("--duration", type=float, help="seconds of closed loop (default 300)")
+    g.add_argument("--iterations", type=int, help="metaheuristic iterations per step (default 50)")
+    g.add_argument("--pop-size", type=int, help="metaheuristic population (default 30)")
+    g.add_argument("--horizon", type=int, help="Np, predicted steps (default 10)")
+    g.add_argument("--start", help="another UAV start for a scenario: --start=X,Y in metres")
+    g.add_argument("--no-reference", action="store_true", help="do not solve every visited state with IPOPT")
+
+
+# -- argument helpers -----------------------------------------------------------------------------------
+
+
+def _given(args, options: dict) -> list[str]:
+    return [flag for dest, flag in options.items() if getattr(args, dest, None) not in (None, False)]
+
+
+def _only_for(args, kind: str, options: dict, other: str) -> None:
+    """An error if options of the ``other`` kind of experiment were given for one of ``kind``."""
+    given = _given(args, options)
+    if given:
+        raise ValueError(f"{', '.join(given)} applies to {other} experiments, and {args.experiment!r} is a {kind} "
+                         "experiment")
+
+
+def _seeds(args) -> tuple[int, ...] | None:
+    return experiments.parse_seeds(args.seeds) if getattr(args, "seeds", None) else None
+
+
+def _positive(args, *names) -> None:
+    for name in names:
+        value = getattr(args, name, None)
+        if value is not None and value < 1:
+            raise ValueError(f"--{name.replace('_', '-')} must be at least 1, got {value}")
+
+
+def _kind(args) -> str:
+    """The kind of ``args.experiment``: a scenario name counts as a trajectory experiment."""
+    if args.experiment in scenarios.available():
+        return "trajectory"
+    return experiments.kind(args.experiment)
+
+
 def _experiment(args) -> experiments.Experiment:
     exp = experiments.load(args.experiment)
-    if getattr(args, "seeds", None):
-        exp = exp.with_seeds(experiments.parse_seeds(args.seeds))
-    return exp
+    seeds = _seeds(args)
+    return exp.with_seeds(seeds) if seeds else exp
+
+
+def _trajectory_experiment(args) -> trajectory_experiments.TrajectoryExperiment:
+    start = None
+    if args.start is not None:
+        try:
+            start = tuple(float(v) for v in args.start.split(","))
+            if len(start) != 2:
+                raise ValueError
+        except ValueError:
+            raise experiments.ExperimentError(f"--start takes X,Y in metres, got {args.start!r}") from None
+    controllers = args.controllers.split(",") if args.controllers else None
+    return trajectory_experiments.select(args.experiment, controllers=controllers, seeds=_seeds(args), start=start,
+                                         no_reference=args.no_reference, duration=args.duration,
+                                         iterations=args.iterations, pop_size=args.pop_size, horizon=args.horizon)
 
 
 def _open_store(path: Path, *, must_exist: bool = False) -> Store:
     if must_exist and not path.exists():
         raise StoreError(f"no store at {path}; run an experiment first or pass --store")
     return Store(path)
+
+
+def _print_summary(summary) -> int:
+    print(summary.line())
+    for line in summary.errors[:10]:
+        print(f"  failed: {line}")
+    return 1 if summary.failed else 0
+
+
+# -- the commands ---------------------------------------------------------------------------------------
 
 
 def cmd_list(args) -> int:
@@ -148,29 +286,35 @@ def cmd_list(args) -> int:
         for info in problems.describe():
             dim = f"{info.default_dim}" + ("" if info.fixed_dim else " (any)")
             print(f"  {info.name:<12} {info.title:<28} dim {dim:<9} {info.domain:<22} f* = {info.optimum}")
+        print(f"  scenarios of the trajectory problem: {', '.join(scenarios.available())} "
+              "(beetlebench trajectory SCENARIO)")
     if "experiments" in sections:
-        print("experiments:")
+        print("experiments (beetlebench run NAME):")
         for name in experiments.builtin_names():
-            exp = experiments.load(name)
-            print(f"  {name:<18} {exp.description}")
-        for name in experiments.builtin_names("trajectory"):
-            exp = trajectory_cli.load(name)
-            print(f"  {name:<18} {exp.description} (beetlebench trajectory {name})")
+            print(f"  {name:<18} {experiments.load(name).description}")
+        for name in trajectory_experiments.builtin_names():
+            print(f"  {name:<18} [trajectory] {trajectory_experiments.load(name).description}")
     return 0
 
 
 def cmd_run(args) -> int:
+    kind = _kind(args)
+    if kind == "trajectory":
+        _only_for(args, kind, BENCHMARK_RUN_ONLY, "benchmark")
+        return cmd_trajectory(args)
+    _only_for(args, kind, TRAJECTORY_ONLY, "trajectory")
     exp = _experiment(args)
     if not exp.algorithms:
         names = ", ".join(a.name for a in exp.missing)
         raise LookupError(f"experiment {exp.name!r} has no registered algorithm to run: {names} not registered "
                           f"(available: {', '.join(optimizers.available())})")
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers must be at least 1, got {args.workers}")
-    if args.batch_size < 1:
-        raise ValueError(f"--batch-size must be at least 1, got {args.batch_size}")
+    _positive(args, "workers", "batch_size")
     if args.shard:
-        exp = exp.with_seeds(shard(exp.seeds, args.shard))
+        try:
+            i, n = (int(v) for v in args.shard.split("/"))
+        except ValueError:
+            raise ValueError(f"--shard takes I/N such as 2/4, got {args.shard!r}") from None
+        exp = exp.with_seeds(experiments.shard(exp.seeds, i, n))
     if args.scheduler and args.dask_local:
         raise ValueError("give either --scheduler or --dask-local, not both")
     executor = executors.choose(args.workers, len(exp.algorithms) * len(exp.problems) * len(exp.seeds),
@@ -180,161 +324,127 @@ def cmd_run(args) -> int:
             names = ", ".join(a.name for a in exp.missing)
             print(f"beetlebench: missing (not registered, reported as missing): {names}; "
                   f"available: {', '.join(optimizers.available())}", file=sys.stderr)
-        summary = execute.run(exp, store, executor=executor, batch_size=args.batch_size,
+        summary = execute.run(exp, store, executor=executor, batch_size=args.batch_size or BATCH_SIZE["benchmark"],
                               progress=not args.no_progress)
-    print(summary.line())
-    for line in summary.errors[:10]:
-        print(f"  failed: {line}")
-    return 1 if summary.failed else 0
+    return _print_summary(summary)
 
 
-def shard(seeds: tuple[int, ...], text: str) -> tuple[int, ...]:
-    """The I-th of N disjoint, covering slices of ``seeds`` (every N-th seed from the I-th)."""
-    try:
-        i, n = (int(v) for v in text.split("/"))
-    except ValueError:
-        raise ValueError(f"--shard takes I/N such as 2/4, got {text!r}") from None
-    if not 1 <= i <= n:
-        raise ValueError(f"--shard {text}: need 1 <= I <= N")
-    part = seeds[i - 1 :: n]
-    if not part:
-        raise ValueError(f"--shard {text}: this slice of the {len(seeds)} seeds is empty; use a smaller N")
-    return part
+def cmd_trajectory(args) -> int:
+    exp = _trajectory_experiment(args)
+    if not exp.controllers:
+        raise LookupError(f"experiment {exp.name!r} has no registered controller to run "
+                          f"(available: {', '.join(optimizers.available())})")
+    _positive(args, "workers", "batch_size")
+    with _open_store(args.store) as store:
+        runs = TrajectoryStore(store)
+        if exp.missing:
+            print(f"beetlebench: missing (not registered): {', '.join(c.label for c in exp.missing)}", file=sys.stderr)
+        summary = trajectory_execute.run(exp, runs, workers=args.workers,
+                                         batch_size=args.batch_size or BATCH_SIZE["trajectory"],
+                                         progress=not args.no_progress)
+        table = trajectory_report.summary_table(trajectory_report.collect(exp, runs))
+    status = _print_summary(summary)
+    for sc in exp.scenarios:
+        print(f"\n{sc.label}\n" + trajectory_report.markdown_table(table, sc.label))
+    return status
+
+
+def cmd_report(args) -> int:
+    kind = _kind(args)
+    if kind == "trajectory":
+        _only_for(args, kind, BENCHMARK_REPORT_ONLY, "benchmark")
+        return cmd_trajectory_report(args)
+    _only_for(args, kind, TRAJECTORY_ONLY, "trajectory")
+    exp = _experiment(args)
+    root = args.results or canonical.DEFAULT_ROOT
+    source = args.data or "auto"
+    dataset, origin = canonical.load(exp, args.store, source=source, root=root, seeds=bool(args.seeds))
+    from_store = origin.startswith("store")
+    if args.canonical:
+        if not from_store:
+            raise StoreError(f"--canonical writes the canonical data from a store, and {args.store} has no runs of "
+                             f"{exp.name}")
+        files = canonical.write(dataset, canonical.folder(exp.name, root))
+        print(f"canonical data written to {files[0].parent} ({sum(f.stat().st_size for f in files) / 1e6:.1f} MB)",
+              file=sys.stderr)
+    other = None
+    if args.against:
+        other_exp = experiments.load(args.against)
+        other_exp = other_exp.with_seeds(exp.seeds) if args.seeds else other_exp
+        other = canonical.load(other_exp, args.store, source=source, root=root, seeds=bool(args.seeds))[0]
+    reference = args.reference or report.DEFAULT_REFERENCE
+    command = " ".join(["beetlebench report", exp.name] + (["--seeds", args.seeds] if args.seeds else [])
+                       + (["--reference", reference] if reference != report.DEFAULT_REFERENCE else [])
+                       + (["--against", args.against] if args.against else []))
+    document = report.document(report.analyse(dataset, reference),
+                               against=report.analyse(other, reference) if other else None, command=command)
+    out = args.out or Path("reports") / exp.name
+    written = report.write(document, out)
+    print(f"{exp.name}: {len(dataset.runs)} runs from {origin}; {len(written)} files written to {out}", file=sys.stderr)
+    if args.iohprofiler:
+        runs = iohprofiler.runs_of(exp, dataset, args.store if from_store else None)
+        info = iohprofiler.write(runs, dataset.meta, args.iohprofiler)
+        print(f"IOHprofiler data of {len(runs)} runs ({len(info)} .info files) written to {args.iohprofiler}",
+              file=sys.stderr)
+    return 0
+
+
+def cmd_trajectory_report(args) -> int:
+    exp = _trajectory_experiment(args)
+    if not args.store.exists():
+        raise StoreError(f"no store at {args.store}; run `beetlebench run {args.experiment}` first or pass --store")
+    with _open_store(args.store) as store:
+        path = trajectory_report.write(exp, TrajectoryStore(store), args.out or Path("reports") / exp.name)
+    print(path.read_text())
+    print(f"written to {path}", file=sys.stderr)
+    return 0
+
+
+def cmd_reproduce(args) -> int:
+    """``run`` then ``report`` for each of the paper's experiments: Tables 2 and 3, then Figs 10-13."""
+    common = ["--store", str(args.store), *(["--workers", str(args.workers)] if args.workers else []),
+              *(["--batch-size", str(args.batch_size)] if args.batch_size else [])]
+    status = 0
+    for name in PAPER_EXPERIMENTS:
+        status = max(status, main(["run", name, *common, *(["--no-progress"] if args.no_progress else [])]))
+        status = max(status, main(["report", name, "--store", str(args.store)]))
+    return status
 
 
 def cmd_merge(args) -> int:
+    for source in args.sources:
+        if not source.exists():
+            raise StoreError(f"no store at {source}")
     with _open_store(args.store) as store:
-        for source in args.sources:
-            if not source.exists():
-                raise StoreError(f"no store at {source}")
         counts = store.merge(args.sources)
     print(f"merged {len(args.sources)} store(s) into {args.store}: {counts['added']} added, "
           f"{counts['replaced']} failed runs replaced, {counts['kept']} already there")
     return 0
 
 
-PAPER_EXPERIMENTS = ("paper-table2", "paper-table3")
-PAPER_TRAJECTORY = "paper-trajectory"
-
-
-def cmd_reproduce(args) -> int:
-    """Tables 2 and 3 and their reports, then the closed loops of Figs 10-13 and theirs."""
-    status = 0
-    for name in PAPER_EXPERIMENTS:
-        args.experiment = name
-        status = max(status, cmd_run(args))
-        cmd_report(args)
-    common = ["--store", str(args.store)]
-    status = max(status, main(["trajectory", PAPER_TRAJECTORY, *common, *(["--workers", str(args.workers)]
-                                                                          if args.workers else []),
-                               *(["--no-progress"] if args.no_progress else [])]))
-    return max(status, main(["trajectory-report", PAPER_TRAJECTORY, *common]))
-
-
-def cmd_report(args) -> int:
-    exp = _experiment(args)
-    root = getattr(args, "results", canonical.DEFAULT_ROOT)
-    dataset, source = _dataset(exp, args, root)
-    if getattr(args, "canonical", False):
-        if not source.startswith("store"):
-            raise StoreError(f"--canonical writes the canonical data from a store, and {args.store} has no runs of {exp.name}")
-        files = canonical.write(dataset, canonical.folder(exp.name, root))
-        print(f"canonical data written to {files[0].parent} ({sum(f.stat().st_size for f in files) / 1e6:.1f} MB)",
-              file=sys.stderr)
-    against = getattr(args, "against", None)
-    other = None
-    if against:
-        other_exp = experiments.load(against)
-        other = _dataset(other_exp.with_seeds(exp.seeds) if getattr(args, "seeds", None) else other_exp, args, root)[0]
-    reference = getattr(args, "reference", report.DEFAULT_REFERENCE)
-    command = " ".join(["beetlebench report", exp.name] + (["--seeds", args.seeds] if getattr(args, "seeds", None) else [])
-                       + (["--reference", reference] if reference != report.DEFAULT_REFERENCE else [])
-                       + (["--against", against] if against else []))
-    document = report.document(report.analyse(dataset, reference),
-                               against=report.analyse(other, reference) if other else None, command=command)
-    out = args.out or Path("reports") / exp.name
-    written = report.write(document, out)
-    print(f"{exp.name}: {len(dataset.runs)} runs from {source}; {len(written)} files written to {out}", file=sys.stderr)
-    target = getattr(args, "iohprofiler", None)
-    if target:
-        if source.startswith("store"):
-            with _open_store(args.store, must_exist=True) as store:
-                runs = canonical.collect(exp, store, traces=True)
-        else:
-            runs = iohprofiler.grid_runs(dataset)  # only the canonical grid: coarser than the store's traces
-        info = iohprofiler.write(runs, dataset.meta, target)
-        print(f"IOHprofiler data of {len(runs)} runs ({len(info)} .info files) written to {target}", file=sys.stderr)
-    return 0
-
-
-def _dataset(exp, args, root: Path):
-    """``(dataset, where it came from)``: the store's runs of ``exp`` if it has any (or ``--data store``),
-    else its canonical data."""
-    mode = getattr(args, "data", "auto")
-    if mode != "canonical" and args.store.exists():
-        with _open_store(args.store, must_exist=True) as store:
-            dataset = canonical.from_store(exp, store)
-        if len(dataset.runs) or mode == "store":
-            return dataset, f"store {args.store}"
-    elif mode == "store":
-        raise StoreError(f"no store at {args.store}; run an experiment first or pass --store")
-    path = canonical.folder(exp.name, root)
-    try:
-        dataset = canonical.read(path)
-    except canonical.CanonicalError as exc:
-        where = f"{args.store} has no runs of {exp.name}" if args.store.exists() else f"no store at {args.store}"
-        raise canonical.CanonicalError(f"{where}, and {exc}; run the experiment first or pass --store") from None
-    if getattr(args, "seeds", None):
-        dataset = dataset.select_seeds(exp.seeds)
-    return dataset, f"canonical data {path}"
-
-
 def cmd_export(args) -> int:
     with _open_store(args.store, must_exist=True) as store:
         if args.experiment:
             exp = _experiment(args)
-            runs = report.collect(exp, store, traces=args.traces)
+            runs = canonical.collect(exp, store, traces=args.traces)
             name = exp.name
         else:
             runs = store.runs(traces=args.traces)
             name = "runs"
     out = args.out or Path("results") / f"{name}.{args.format}"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    finals = runs.drop(columns=[c for c in ("best_x", "trace", "trace_evals") if c in runs])
-    _write(finals, out, args.format)
+    finals = export.finals(runs)
+    export.write(finals, out, args.format)
     print(f"{len(finals)} runs written to {out}")
     if args.traces:
-        long = runs[["key", "trace", "trace_evals"]].explode(["trace", "trace_evals"])
-        long["iteration"] = long.groupby("key").cumcount()
-        long = long.rename(columns={"trace": "best_so_far", "trace_evals": "evals"})
-        path = out.with_name(out.stem + "-traces" + out.suffix)
-        _write(long[["key", "iteration", "evals", "best_so_far"]].astype({"evals": "int64", "best_so_far": "float64"}),
-               path, args.format)
+        long = export.traces(runs)
+        path = export.write(long, export.traces_path(out), args.format)
         print(f"{len(long)} trace points written to {path}")
     return 0
 
 
-def _write(frame, path: Path, fmt: str) -> None:
-    if fmt == "csv":
-        frame.to_csv(path, index=False)
-    else:
-        frame.to_parquet(path, index=False)
-
-
 def cmd_bench(args) -> int:
-    import dataclasses
-
-    from harness import bench
-
-    settings = bench.QUICK if args.quick else bench.FULL
-    if args.repeats is not None:
-        if args.repeats < 1:
-            raise ValueError(f"--repeats must be at least 1, got {args.repeats}")
-        settings = dataclasses.replace(settings, repeats=args.repeats)
-    parts = tuple(p.strip() for p in args.only.split(",")) if args.only else bench.PARTS
-    unknown = [p for p in parts if p not in bench.PARTS]
-    if unknown:
-        raise ValueError(f"--only: unknown part {unknown[0]!r}; the parts are {', '.join(bench.PARTS)}")
+    settings = bench.choose(args.quick, args.repeats)
+    parts = bench.parts(args.only)
     if parts == ("mealpy",) and not bench.mealpy_available():
         raise ImportError(bench.MEALPY_MISSING)
     results = bench.run(settings, parts, paper=args.paper, log=lambda line: print(line, file=sys.stderr, flush=True))
@@ -345,6 +455,7 @@ def cmd_bench(args) -> int:
     else:
         print(bench.render(results), end="")
     return 0
+
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -2,7 +2,7 @@
 
 An optimizer never loops over runs or individuals: it works on arrays shaped
 ``(R, N, D)`` (runs, population, dimension) and talks to the outside world only
-through the context the harness hands it (``harness.context.Context``):
+through the context the harness hands it (``harness.run.context.Context``):
 
 - ``ctx.evaluate(X)`` — the only way to evaluate; ``X`` is ``(R, ..., D)``;
   returns ``(R, ...)``; counts evaluations per run and keeps the record of the

@@ -11,8 +11,8 @@ from scipy import stats
 import optimizers
 import optimizers.metaheuristics.aedbo  # noqa: F401  (registers AEDBO, DBO1-DBO4)
 from harness import minimize
-from harness.context import Context
-from harness.streams import Streams
+from harness.run.context import Context
+from harness.run.streams import Streams
 from optimizers.metaheuristics.aedbo import (
     AEDBO,
     adaptive_convergence_factor,

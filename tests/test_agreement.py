@@ -2,7 +2,7 @@
 
 import pytest
 
-from harness.agreement import agrees
+from harness.report.agreement import agrees
 
 
 @pytest.mark.parametrize("ours, theirs, std, fstar, expected", [

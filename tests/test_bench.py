@@ -14,7 +14,7 @@ import optimizers
 import problems
 from harness import bench
 from harness.cli import main
-from harness.context import Context
+from harness.run.context import Context
 from optimizers.metaheuristics.hho import energy_factor
 from problems.base import Function
 

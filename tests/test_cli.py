@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 from harness.cli import main
-from harness.store import Store
+from harness.run.store import Store
 from tests.conftest import cli_env, run_cli, write_experiment
 
 

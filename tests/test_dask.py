@@ -10,10 +10,10 @@ import time
 import numpy as np
 import pytest
 
-from harness import execute, experiment
-from harness.cli import main, shard
-from harness.executors import DaskCluster, InProcess
-from harness.store import Store, StoreError
+from harness.run import execute, experiment
+from harness.cli import main
+from harness.run.executors import DaskCluster, InProcess
+from harness.run.store import Store, StoreError
 from tests.conftest import write_experiment
 
 pytest.importorskip("distributed")
@@ -126,10 +126,18 @@ def test_merge_refuses_two_different_values_under_one_key(small, tmp_path):
     assert list(results(target)["best_f"]) == list(before["best_f"])
 
 
-def test_bad_shards_are_named():
+def test_shards_cover_the_seeds_disjointly():
+    seeds = tuple(range(10))
+    parts = [experiment.shard(seeds, i, 3) for i in (1, 2, 3)]
+    assert parts == [(0, 3, 6, 9), (1, 4, 7), (2, 5, 8)]
+    assert sorted(sum(parts, ())) == list(seeds)
+
+
+def test_bad_shards_are_named(small, capsys):
     for text, message in (("0/3", "1 <= I <= N"), ("a/b", "I/N"), ("9/9", "empty")):
-        with pytest.raises(ValueError, match=message):
-            shard(tuple(range(6)), text)
+        folder, exp_path, _ = small
+        assert main(["run", str(exp_path), "--shard", text, "--store", str(folder / "bad-shard.sqlite")]) == 2
+        assert message in capsys.readouterr().err
 
 
 def test_without_the_dask_extra_the_message_says_how_to_install(monkeypatch):

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from harness import minimize
-from harness.streams import Streams
-from harness.context import Context
+from harness.run.streams import Streams
+from harness.run.context import Context
 from optimizers.metaheuristics.dbo import breeding, matlab_round, region, role_bounds
 from problems.base import Function
 from tests.matlab import bounds, shifted, sphere

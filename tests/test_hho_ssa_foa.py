@@ -10,8 +10,8 @@ import optimizers.metaheuristics.foa  # noqa: F401  (registers FOA)
 import optimizers.metaheuristics.hho  # noqa: F401  (registers HHO)
 import optimizers.metaheuristics.ssa  # noqa: F401  (registers SSA)
 from harness import minimize
-from harness.context import Context
-from harness.streams import Streams
+from harness.run.context import Context
+from harness.run.streams import Streams
 from optimizers.metaheuristics.dbo import matlab_round
 from optimizers.metaheuristics.hho import levy_sigma
 from problems.base import Function

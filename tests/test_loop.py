@@ -128,7 +128,7 @@ def test_an_objective_with_the_wrong_shape_is_named():
 
 
 def test_evaluate_where_charges_and_records_only_the_selected_points():
-    from harness.context import Context
+    from harness.run.context import Context
 
     problem = Logged(dim=2)
     ctx = Context(problem, seeds=[0, 1, 2], pop_size=4, T=1, max_evals=5)
@@ -146,7 +146,7 @@ def test_evaluate_where_charges_and_records_only_the_selected_points():
 
 
 def test_points_outside_the_box_do_not_count_for_an_optimizer_that_evaluates_there():
-    from harness.context import Context
+    from harness.run.context import Context
 
     problem = Function(lambda X: -np.abs(X).sum(axis=-1), name="v", dim=1, lower=-1, upper=1)
     ctx = Context(problem, seeds=[0], pop_size=2, T=1, check_bounds=True)
@@ -155,7 +155,7 @@ def test_points_outside_the_box_do_not_count_for_an_optimizer_that_evaluates_the
 
 
 def test_a_masked_evaluation_of_a_pointwise_problem_computes_only_the_charged_points():
-    from harness.context import Context
+    from harness.run.context import Context
 
     problem = Logged(dim=2)
     assert problem.pointwise
@@ -183,7 +183,7 @@ def test_every_registered_pointwise_problem_gives_a_subset_the_same_bits():
 
 
 def test_reevaluate_charges_budgets_and_counts_like_evaluate_without_calling_a_deterministic_problem():
-    from harness.context import Context
+    from harness.run.context import Context
 
     def with_nan(X):
         F = sphere(X)
@@ -207,7 +207,7 @@ def test_reevaluate_charges_budgets_and_counts_like_evaluate_without_calling_a_d
 
 
 def test_clip_into_out_is_the_clip():
-    from harness.context import Context
+    from harness.run.context import Context
 
     ctx = Context(Function(sphere, name="s", dim=3, lower=-1, upper=2), seeds=[0], pop_size=2, T=1)
     X = np.array([[[-3.0, 0.5, 9.0], [np.nan, 2.0, -1.0]]])
@@ -220,7 +220,7 @@ def test_clip_into_out_is_the_clip():
 @pytest.mark.parametrize("masked", [False, True])
 def test_the_record_is_the_first_least_in_box_value_per_run_over_calls(check_bounds, masked):
     """Against a point-by-point scan in evaluation order: ties (rounded values) and points outside the box."""
-    from harness.context import Context
+    from harness.run.context import Context
 
     def coarse(X):
         return np.round(np.sum(X**2, axis=-1), 1)  # many exact ties

@@ -15,8 +15,8 @@ import optimizers.metaheuristics.gwo  # noqa: F401  (registers GWO)
 import optimizers.metaheuristics.pso  # noqa: F401  (registers PSO)
 import optimizers.metaheuristics.woa  # noqa: F401  (registers WOA)
 from harness import minimize
-from harness.context import Context
-from harness.streams import Streams
+from harness.run.context import Context
+from harness.run.streams import Streams
 from optimizers.metaheuristics.gwo import Leader, coefficient_a, hierarchy
 from optimizers.metaheuristics.pso import inertia
 from optimizers.metaheuristics.woa import in_place_search, schedules, searching

@@ -9,9 +9,11 @@ import pandas as pd
 import pytest
 from PIL import Image
 
-from harness import canonical, execute, experiment, iohprofiler, report
+from harness import report
+from harness.report import canonical, iohprofiler
+from harness.run import execute, experiment
 from harness.cli import main
-from harness.store import Store
+from harness.run.store import Store
 
 ALGORITHMS = """
 [[algorithms]]
@@ -179,7 +181,7 @@ def test_analysis_without_the_reference_or_enough_algorithms_still_reports(runs)
 
 
 def test_agreement_marks_each_published_cell_and_prints_the_findings_that_explain_misses(runs, monkeypatch):
-    from harness import agreement
+    from harness.report import agreement
 
     _, base, _, store = runs
     with Store(store) as s:
@@ -193,7 +195,7 @@ def test_agreement_marks_each_published_cell_and_prints_the_findings_that_explai
     assert not cells["f1", "DBO"]  # 40 iterations at pop 12 are far from the paper's 1e-106
     finding = {"experiments": ["base"], "functions": ["f1"], "algorithms": ["*"], "title": "Too few iterations",
                "text": "Forty  iterations\n are not five hundred.", "evidence": "base"}
-    monkeypatch.setattr(report, "findings", lambda: [finding])
+    monkeypatch.setattr(report.sections, "findings", lambda: [finding])
     text = report.markdown(report.document(analysis))
     section = text.split("## Agreement with the paper")[1].split("## Significance")[0]
     assert "| f1 | ✗ |" in section and "| agree |" in section

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from harness import fixed_target, stats, tables
+from harness.report import fixed_target, stats, tables
 
 # Hollander & Wolfe's example in R's ?wilcox.test, as scipy's test_hypotests.py records R's answers (gh-9184).
 HW_X = [0.80, 0.83, 1.89, 1.04, 1.45, 1.38, 1.91, 1.64, 0.73, 1.46]

@@ -5,7 +5,7 @@ import sqlite3
 import numpy as np
 import pytest
 
-from harness.store import Store, StoreError, pack, unpack
+from harness.run.store import Store, StoreError, pack, unpack
 
 
 def record(key, status="ok", **extra):

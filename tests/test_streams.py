@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from harness.streams import Streams
+from harness.run.streams import Streams
 
 
 def draw_sequence(streams):
@@ -80,7 +80,7 @@ def test_permutations_are_permutations():
 
 
 def test_compiled_normals_are_the_generators_numbers_and_leave_it_in_the_same_state():
-    from harness.normals import fill
+    from harness.run.normals import fill
 
     for seed in range(5):
         ours, numpys = (np.random.Generator(np.random.PCG64(seed)) for _ in range(2))

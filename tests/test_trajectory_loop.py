@@ -1,6 +1,5 @@
 """The closed loop: lockstep = alone, the paper's outcomes with IPOPT, bad input, store, CLI, report."""
 
-import argparse
 import dataclasses
 import sqlite3
 
@@ -8,11 +7,13 @@ import numpy as np
 import pytest
 
 import optimizers
-from harness import trajectory_cli, trajectory_execute, trajectory_report
-from harness.closed_loop import closed_loop, step_seeds
-from harness.store import Store
-from harness.trajectory_experiment import load, parse
-from harness.trajectory_store import TrajectoryStore
+from harness.cli import main
+from harness.trajectory import execute as trajectory_execute
+from harness.trajectory import report as trajectory_report
+from harness.trajectory.loop import closed_loop, step_seeds
+from harness.run.store import Store
+from harness.trajectory.experiment import load, parse
+from harness.trajectory.store import TrajectoryStore
 from optimizers.base import Optimizer
 from problems import trajectory as tr
 
@@ -156,10 +157,8 @@ def test_bad_experiment_files(change, text):
 
 
 def cli(*argv):
-    parser = argparse.ArgumentParser()
-    trajectory_cli.add_parser(parser.add_subparsers(required=True))
-    args = parser.parse_args([str(a) for a in argv])
-    return args.command(args)
+    """The command line with --debug: a user error raises instead of becoming exit code 2."""
+    return main(["--debug", *map(str, argv)])
 
 
 @pytest.mark.parametrize("argv, error, text", [

@@ -2,7 +2,7 @@
 
 ``python -m pytest tests/benchmarks/test_speed_compiled.py``: HHO's in-place sweep
 (``hho_fused``, numba) against :meth:`HHO.in_place_reference` on the same states, and the
-normal-number fill (``harness.normals``) against ``Generator.standard_normal``. The compiled side
+normal-number fill (``harness.run.normals``) against ``Generator.standard_normal``. The compiled side
 is timed by pytest-benchmark; the reference is timed once per round in the (untimed) setup, so
 machine drift hits both; the speed-up goes to ``extra_info``. Each comparison first checks that
 both sides give the same numbers. Nothing asserts on seconds.
@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 import problems
-from harness.context import Context
-from harness.normals import fill
+from harness.run.context import Context
+from harness.run.normals import fill
 from optimizers.metaheuristics.hho import HHO, energy_factor
 
 

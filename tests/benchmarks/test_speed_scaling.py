@@ -12,7 +12,7 @@ import os
 import pytest
 
 from harness import bench
-from harness.loop import minimize
+from harness.run.loop import minimize
 
 SETTINGS = bench.QUICK if os.environ.get("BEETLEBENCH_QUICK") else bench.FULL
 
@@ -29,7 +29,7 @@ def configs(s):
 @pytest.mark.parametrize("algorithm", SETTINGS.scaled)
 @pytest.mark.parametrize("axis, R, N, D", configs(SETTINGS), ids=lambda v: str(v))
 def test_scaling(benchmark, algorithm, axis, R, N, D):
-    T = bench._iterations_for(SETTINGS, R, N, D)
+    T = bench.iterations_for(SETTINGS, R, N, D)
     result = benchmark.pedantic(minimize, args=(algorithm, "f1"),
                                 kwargs={"seeds": range(R), "iterations": T, "pop_size": N, "dim": D},
                                 rounds=max(SETTINGS.repeats, 1), iterations=1, warmup_rounds=1)
@@ -46,7 +46,7 @@ def test_batching_pays(benchmark, algorithm):
     """Time per run at R = 1 against R = 100 (the issue: at most 1/10 at R = 100)."""
     T = SETTINGS.iterations
     R = SETTINGS.centre[0]
-    single = bench._timed(minimize, algorithm, "f1", seeds=[0], iterations=T)[1]
+    single = bench.measure.timed(minimize, algorithm, "f1", seeds=[0], iterations=T)[1]
     result = benchmark.pedantic(minimize, args=(algorithm, "f1"), kwargs={"seeds": range(R), "iterations": T},
                                 rounds=max(SETTINGS.repeats, 1), iterations=1)
     batch = benchmark.stats.stats.median / R

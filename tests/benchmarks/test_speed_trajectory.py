@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import optimizers
-from harness.closed_loop import ExactController, MetaheuristicController, closed_loop
+from harness.trajectory.loop import ExactController, MetaheuristicController, closed_loop
 from problems import trajectory as tr
 from problems.trajectory.namespace import NUMPY
 

@@ -18,7 +18,7 @@ import statistics
 import pytest
 
 from harness import bench
-from harness.loop import minimize
+from harness.run.loop import minimize
 
 pytest.importorskip("mealpy", reason=bench.MEALPY_MISSING)
 

@@ -3,7 +3,7 @@
 Each run owns two ``numpy.random.Generator`` (PCG64) streams spawned from its
 seed's ``SeedSequence``: one of uniform doubles and one of standard normals
 (the Generator's ziggurat, filled by compiled code with the same numbers:
-:mod:`harness.normals`). A draw of shape ``s`` for a batch of R runs takes the
+:mod:`harness.run.normals`). A draw of shape ``s`` for a batch of R runs takes the
 next ``prod(s)`` values of every run's stream and returns them as ``(R, *s)``.
 Because every run of a batch takes the same number of values per call, seed 17
 sees the same numbers alone or in a batch of 100, bit for bit.
@@ -23,8 +23,8 @@ import numpy as np
 
 
 def _standard_normals(g, out) -> None:
-    """``g.standard_normal(out=out)``, the same numbers, compiled (:mod:`harness.normals`)."""
-    from harness.normals import fill  # numba loads on the first block of normals
+    """``g.standard_normal(out=out)``, the same numbers, compiled (:mod:`harness.run.normals`)."""
+    from harness.run.normals import fill  # numba loads on the first block of normals
 
     fill(g, out)
 

@@ -37,7 +37,7 @@ from pathlib import Path
 
 import optimizers
 import problems
-from harness.loop import check_seeds, schedule
+from harness.run.loop import check_seeds, schedule
 
 
 class ExperimentError(ValueError):
@@ -97,7 +97,7 @@ class Experiment:
 
 def builtin_names(kind: str = "benchmark") -> list[str]:
     """Names of the experiments of ``kind`` shipped with the package (``"trajectory"`` for the closed loops)."""
-    folder = resources.files("harness") / "experiments"
+    folder = resources.files("harness.run") / "experiments"
     return sorted(p.name.removesuffix(".toml") for p in folder.iterdir()
                   if p.name.endswith(".toml") and tomllib.loads(p.read_text()).get("kind", "benchmark") == kind)
 
@@ -110,14 +110,38 @@ def source(name_or_path: str, kind: str = "benchmark") -> tuple[str, str]:
             raise ExperimentError(f"experiment file {name_or_path!r} does not exist")
         return path.read_text(), str(path)
     if name_or_path in builtin_names(kind):
-        return (resources.files("harness") / "experiments" / f"{name_or_path}.toml").read_text(), name_or_path
+        return (resources.files("harness.run") / "experiments" / f"{name_or_path}.toml").read_text(), name_or_path
     other = "trajectory" if kind == "benchmark" else "benchmark"
     if name_or_path in builtin_names(other):
-        command = "trajectory" if other == "trajectory" else "run"
-        raise ExperimentError(f"{name_or_path!r} is a {other} experiment: use `beetlebench {command} {name_or_path}`")
+        raise ExperimentError(f"{name_or_path!r} is a {other} experiment, not a {kind} one "
+                              f"(`beetlebench run {name_or_path}` runs either kind)")
     what = "experiment" if kind == "benchmark" else f"{kind} experiment"
     raise ExperimentError(f"unknown {what} {name_or_path!r}; built-in: {', '.join(builtin_names(kind))} "
                           "(or give a path to a .toml file)")
+
+
+KINDS = ("benchmark", "trajectory")
+
+
+def kind(name_or_path: str) -> str:
+    """``"benchmark"`` or ``"trajectory"``: the kind of a built-in experiment or of a TOML file."""
+    for k in KINDS:
+        if name_or_path in builtin_names(k):
+            return k
+    path = Path(name_or_path)
+    if not (path.suffix == ".toml" or path.exists()):
+        builtin = ", ".join(n for k in KINDS for n in builtin_names(k))
+        raise ExperimentError(f"unknown experiment {name_or_path!r}; built-in: {builtin} (or give a path to a "
+                              ".toml file)")
+    text, origin = source(name_or_path)
+    try:
+        value = tomllib.loads(text).get("kind", "benchmark")
+    except tomllib.TOMLDecodeError as exc:
+        raise ExperimentError(f"{origin}: malformed TOML: {exc}") from None
+    if value not in KINDS:
+        raise ExperimentError(f"{origin}: unknown kind {value!r}; experiments are kind = \"benchmark\" (the "
+                              "default) or \"trajectory\"")
+    return value
 
 
 def load(name_or_path: str) -> Experiment:
@@ -145,11 +169,12 @@ def build_from_toml(build, text: str, origin: str):
 
 
 def _build(data: dict, text: str, origin: str) -> Experiment:
-    kind = data.get("kind", "benchmark")
-    if kind == "trajectory":
-        raise ExperimentError(f"{origin} is a trajectory experiment: run it with `beetlebench trajectory {origin}`")
-    if kind != "benchmark":
-        raise ExperimentError(f"{origin}: unknown kind {kind!r}; experiments are kind = \"benchmark\" (the default) "
+    value = data.get("kind", "benchmark")
+    if value == "trajectory":
+        raise ExperimentError(f"{origin} is a trajectory experiment: load it with harness.trajectory.experiment.load "
+                              f"(`beetlebench run {origin}` runs either kind)")
+    if value != "benchmark":
+        raise ExperimentError(f"{origin}: unknown kind {value!r}; experiments are kind = \"benchmark\" (the default) "
                               "or \"trajectory\"")
     known = {"kind", "name", "description", "seeds", "pop_size", "budget", "algorithms", "problems", "reference"}
     unknown = sorted(set(data) - known)
@@ -242,6 +267,16 @@ def parse_seeds(text: str) -> tuple[int, ...]:
         return check_seeds([int(s) for s in text.split(",")])
     except ValueError:
         raise ExperimentError(f"--seeds takes integers like 0..99, 3,5,8 or 17; got {text!r}") from None
+
+
+def shard(seeds: tuple[int, ...], i: int, n: int) -> tuple[int, ...]:
+    """The ``i``-th (1-based) of ``n`` disjoint, covering slices of ``seeds``: every n-th seed from the i-th."""
+    if not 1 <= i <= n:
+        raise ExperimentError(f"shard {i}/{n}: need 1 <= I <= N")
+    part = tuple(seeds[i - 1 :: n])
+    if not part:
+        raise ExperimentError(f"shard {i}/{n}: this slice of the {len(seeds)} seeds is empty; use a smaller N")
+    return part
 
 
 # -- runs and their keys ---------------------------------------------------

@@ -24,7 +24,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.tables import seed_range
+from harness.report.canonical import collect
+from harness.report.tables import seed_range
+from harness.run.store import Store
 
 HEADER = '"function evaluation" "best-so-far f(x)"'
 SUITE = "beetlebench"
@@ -81,3 +83,12 @@ def grid_runs(dataset) -> pd.DataFrame:
     ok = dataset.ok()
     return ok.assign(trace=[traces.get_group(i)["best_f"].to_numpy() for i in ok.index],
                      trace_evals=[traces.get_group(i)["evals"].to_numpy() for i in ok.index])
+
+
+def runs_of(exp, dataset, store_path: Path | None = None) -> pd.DataFrame:
+    """The runs to export: with the store ``dataset`` came from, its full traces; without one (the
+    canonical data), the canonical grid, which is coarser than the store's traces."""
+    if store_path is None:
+        return grid_runs(dataset)
+    with Store(store_path) as store:
+        return collect(exp, store, traces=True)

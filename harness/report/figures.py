@@ -7,7 +7,7 @@
 - :func:`mean_ranks`: the paper's Figs 7 and 9, the mean Friedman rank of each algorithm.
 - :func:`rank_map`: the rank of every algorithm on every function, as a heat map.
 - :func:`critical_differences`: Demšar's critical-difference diagram (scikit-posthocs draws it).
-- :func:`runtime_ecdf` and :func:`expected_runtimes`: the fixed-target views of :mod:`harness.fixed_target`.
+- :func:`runtime_ecdf` and :func:`expected_runtimes`: the fixed-target views of :mod:`harness.report.fixed_target`.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ import seaborn
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from harness import fixed_target
+from harness.report import fixed_target
 
 PANEL = (3.3, 2.6)  # inches per function panel
 LEGEND_ROW = 0.25  # inches per row of the legend below the panels

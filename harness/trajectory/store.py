@@ -15,7 +15,7 @@ import json
 import numpy as np
 import pandas as pd
 
-from harness.store import Store
+from harness.run.store import Store
 
 TABLE = "trajectory_runs"
 COLUMNS = ("key", "controller", "kind", "scenario", "seed", "spec", "status", "error", "summary", "series",

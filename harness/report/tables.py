@@ -14,7 +14,7 @@ from importlib import resources
 import numpy as np
 import pandas as pd
 
-from harness import stats
+from harness.report import stats
 
 MISSING = "—"
 
@@ -48,7 +48,7 @@ def reference_table(name: str | None) -> pd.DataFrame:
     """A published table shipped with the package (function, algorithm, mean, std)."""
     if not name:
         return pd.DataFrame(columns=["function", "algorithm", "mean", "std"])
-    with (resources.files("harness") / "data" / name).open() as fh:
+    with (resources.files("harness.report") / "data" / name).open() as fh:
         return pd.read_csv(fh)
 
 

@@ -1,80 +1,20 @@
-"""Trajectory reports: per-run metrics, the scenario x controller table, and Figs. 10-13's panels.
+"""Trajectory reports: the scenario x controller table and Figs. 10-13's panels.
 
-Metrics of one closed-loop run (:func:`run_summary`):
-
-- ``formation_s``: the first time |delta| is within 2 deg of 0 or 180 (|sin delta| <= sin 2 deg);
-  ``optimum_s``: the first time it is within 2 deg of the posture's optimum (0 for postures 1 and 3,
-  180 for 2 and 4, the paper's outcome; the cost has both zero-error branches, so a solver may
-  form the other one);
-- ``error_0``, ``error_77``, ``error_200``, ``error_end``: tracking error (m) at 0, 77 s, 200 s and
-  the end, and the reduction factors ``error_0 / error_77`` and ``error_0 / error_200``;
-- ``min_clearance_m``: the least signed distance to a zone along the whole path (straight segments
-  between states, sampled); ``collisions``: steps whose segment enters a zone;
-- ``solve_median_ms``, ``solve_p95_ms``: time per step (a lockstep batch's time divided by its seeds);
-- ``objective_mean``: the exact horizon cost per step; ``gap_median``, ``gap_p95``: per-step
-  optimality gap J - J_IPOPT against IPOPT solved on the same state (the better of its own
-  warm-started solve and a solve from the controller's plan; negative: better than IPOPT's local
-  optimum), over the steps where IPOPT converged (``reference_success_rate``);
-  ``objective_ratio``: sum J / sum J_IPOPT over those steps; ``time_ratio``: median time per step
-  over IPOPT's median on the same states;
-- ``evaluations_median``, ``iterations_median``, ``success_rate``.
-
-The table gives, per scenario and controller, the median over seeds with the range [min, max].
+The table gives, per scenario and controller, the median over seeds with the range [min, max] of
+each run's metrics (:func:`~harness.trajectory.summary.run_summary`).
 """
 
 from __future__ import annotations
 
 import io
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from harness.trajectory_experiment import TrajectoryExperiment, all_runs
-
-FORM_DEG = 2.0
-CHECKPOINTS = (77.0, 200.0)
-
-
-def _first_time(mask: np.ndarray, t: np.ndarray) -> float:
-    return float(t[np.argmax(mask)]) if mask.any() else math.nan
-
-
-def run_summary(series: dict, scenario) -> dict:
-    """The metrics of one run's series (see the module docstring)."""
-    t, delta, error = series["t_s"], series["delta_deg"], series["error_m"]
-    J, ref = series["objective"], series["reference_objective"]
-    solve = series["solve_s"] * 1e3
-    near = np.abs(np.sin(np.radians(delta))) <= math.sin(math.radians(FORM_DEG))
-    out = {
-        "formation_s": _first_time(near, t),
-        "optimum_s": math.nan if scenario.optimum_deg is None else _first_time(
-            np.abs(((delta - scenario.optimum_deg) + 180) % 360 - 180) <= FORM_DEG, t),
-        "error_0": float(error[0]),
-        "error_end": float(error[-1]),
-        "min_clearance_m": float(np.min(series["path_clearance_m"])),
-        "collisions": int(np.sum(series["path_clearance_m"] <= 0)),
-        "solve_median_ms": float(np.median(solve)),
-        "solve_p95_ms": float(np.percentile(solve, 95)),
-        "objective_mean": float(np.mean(J)),
-        "evaluations_median": float(np.median(series["evaluations"])),
-        "iterations_median": float(np.median(series["iterations"])),
-        "success_rate": float(np.mean(series["success"])),
-    }
-    for c in CHECKPOINTS:
-        e = float(np.interp(c, t, error)) if c <= t[-1] else math.nan
-        out[f"error_{c:g}"] = e
-        out[f"reduction_{c:g}"] = math.nan if math.isnan(e) else out["error_0"] / e if e > 0 else math.inf
-    solved = series["reference_success"].astype(bool)
-    gap = (J - ref)[solved]
-    out["reference_success_rate"] = float(np.mean(solved))
-    out["gap_median"] = float(np.median(gap)) if gap.size else math.nan
-    out["gap_p95"] = float(np.percentile(gap, 95)) if gap.size else math.nan
-    out["objective_ratio"] = float(np.sum(J[solved]) / np.sum(ref[solved])) if gap.size and np.sum(ref[solved]) > 0 \
-        else math.nan
-    ref_time = series["reference_solve_s"][solved]
-    out["time_ratio"] = float(np.median(series["solve_s"]) / np.median(ref_time)) if ref_time.size else math.nan
-    return out
+from harness.trajectory.experiment import TrajectoryExperiment, all_runs
+from harness.trajectory.summary import run_summary
 
 
 def collect(exp: TrajectoryExperiment, store, *, series: bool = False) -> pd.DataFrame:
@@ -310,8 +250,6 @@ def checks(table: pd.DataFrame) -> str:
 
 def markdown(exp: TrajectoryExperiment, store, out_dir) -> str:
     """The report of ``exp``: per scenario the four-panel figure and the table; writes the figures."""
-    from pathlib import Path
-
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     runs = collect(exp, store, series=True)
@@ -324,7 +262,7 @@ def markdown(exp: TrajectoryExperiment, store, out_dir) -> str:
         text.write(f"\nMissing (named by the experiment but not registered): "
                    f"{', '.join(c.label for c in exp.missing)}.\n")
     if runs.empty:
-        text.write("\nNo stored runs yet: run `beetlebench trajectory` with the same options first.\n")
+        text.write("\nNo stored runs yet: run `beetlebench run` with the same options first.\n")
         return text.getvalue()
     scenarios = {sc.label: sc.build() for sc in exp.scenarios}
     ok = runs["status"] == "ok"
@@ -349,3 +287,11 @@ def markdown(exp: TrajectoryExperiment, store, out_dir) -> str:
         text.write(markdown_table(table, sc.label))
     text.write(NOTES)
     return text.getvalue()
+
+
+def write(exp: TrajectoryExperiment, store, out_dir) -> Path:
+    """:func:`markdown` written to ``out_dir/index.md`` beside its figures; returns that path."""
+    path = Path(out_dir) / "index.md"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(markdown(exp, store, out_dir))
+    return path

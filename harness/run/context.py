@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from harness.streams import Streams
+from harness.run.streams import Streams
 
 
 class ObjectiveError(ValueError):

@@ -1,141 +1,28 @@
-"""Reports: an experiment's canonical data turned into the leaderboard a reviewer wants.
+"""The report of a benchmark experiment, section by section, as blocks.
 
-:func:`analyse` computes everything once from a :class:`~harness.canonical.Dataset`; :func:`document`
-lays it out as blocks (headings, text, tables, figures, code); :func:`write` renders the blocks as
-``index.md`` and ``index.html``, draws the figures as PNG and SVG and writes the paper-form table as
-LaTeX. Nothing in ``index.md`` depends on where the dataset came from (a store or ``results/``), on the
-time or on the machine that renders it, so the same data give the same Markdown, byte for byte.
+:func:`document` lays an :class:`~harness.report.analysis.Analysis` out as the leaderboard a
+reviewer wants: the paper-form table with the published values, agreement per cell and the
+findings behind the misses, significance against a reference, rankings, convergence, fixed-target
+views, a comparison with another experiment, per-function details and a reproducibility block.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import html
 import json
 import math
 import platform
-import re
 import tomllib
-from collections.abc import Callable
-from importlib import resources
-from importlib import metadata
-from pathlib import Path
+from importlib import metadata, resources
 
-import numpy as np
 import pandas as pd
 
-from harness import agreement, canonical, figures, fixed_target, stats, tables
-from harness.canonical import Dataset
+from harness.report import agreement, figures, stats, tables
+from harness.report.analysis import Analysis
+from harness.report.canonical import Dataset
+from harness.report.render import Code, Figure, Heading, Report, Table, Text
 
-DEFAULT_REFERENCE = "AEDBO"
 ERT_TARGETS = (1e-2, 1e-8)  # the target distances tabulated (the figures show the whole ladder)
 REPORT_PACKAGES = ("numpy", "scipy", "pandas", "statsmodels", "scikit-posthocs", "matplotlib", "seaborn", "pyarrow")
-
-collect = canonical.collect  # the stored runs of an experiment, labelled (used by ``beetlebench export``)
-
-
-# -- the analysis --------------------------------------------------------------------------------------
-
-
-@dataclasses.dataclass(frozen=True)
-class Analysis:
-    """Everything a report shows, computed once."""
-
-    dataset: Dataset
-    reference: str
-    summary: pd.DataFrame  # (function, algorithm) -> runs, failed, mean, std, median, best, evals
-    paper: pd.DataFrame  # the published table (function, algorithm, mean, std), maybe empty
-    means: pd.DataFrame  # function x algorithm, the functions every algorithm ran
-    rank_table: pd.DataFrame  # ranks of ``means``
-    friedman: stats.Friedman | None
-    comparisons: pd.DataFrame  # stats.against_reference
-    curves: dict
-    runtimes: dict  # (algorithm, function) -> (R, K) evaluations to reach the ladder's targets
-    erts: dict  # (algorithm, function) -> (K,)
-    successes: dict  # (algorithm, function) -> (K,) runs that reached each target
-    run_counts: dict  # (algorithm, function) -> runs
-    max_evals: dict  # (algorithm, function) -> most evaluations a run used
-    evals_median: dict  # algorithm -> median evaluations per run
-
-    @property
-    def algorithms(self) -> list[str]:
-        """Algorithms with at least one finished run, in the experiment's order."""
-        present = set(self.summary.index.get_level_values("algorithm")[self.summary["runs"] > 0])
-        return [a for a in self.dataset.algorithms if a in present]
-
-
-def analyse(dataset: Dataset, reference: str = DEFAULT_REFERENCE) -> Analysis:
-    """The statistics of ``dataset`` (significance against ``reference``)."""
-    ok = dataset.ok()
-    summary = tables.summarise(dataset.runs)
-    algorithms = [a for a in dataset.algorithms if a in set(ok["algorithm"])]
-    means = summary["mean"].unstack("algorithm").reindex(index=dataset.functions, columns=algorithms).dropna(axis=0, how="any")
-    friedman = stats.friedman(means) if means.shape[1] >= 3 and means.shape[0] >= 2 else None
-    runtimes, erts, successes, counts, top = {}, {}, {}, {}, {}
-    for (alg, fn), group in ok.groupby(["algorithm", "function"], sort=False):
-        counts[alg, fn] = len(group)
-        top[alg, fn] = float(group["evals_used"].max())
-        if group.index.isin(dataset.runtimes.index).all() and len(dataset.runtimes.columns):
-            runtime = dataset.runtimes.loc[group.index].to_numpy()
-            runtimes[alg, fn] = runtime
-            erts[alg, fn] = fixed_target.ert(runtime, group["evals_used"].to_numpy())
-            successes[alg, fn] = np.isfinite(runtime).sum(axis=0)
-    return Analysis(
-        dataset=dataset,
-        reference=reference,
-        summary=summary,
-        paper=tables.reference_table(dataset.meta["experiment"]["reference"]),
-        means=means,
-        rank_table=stats.ranks(means),
-        friedman=friedman,
-        comparisons=stats.against_reference(ok, reference),
-        curves=dataset.curves(),
-        runtimes=runtimes,
-        erts=erts,
-        successes=successes,
-        run_counts=counts,
-        max_evals=top,
-        evals_median={a: float(g.median()) for a, g in ok.groupby("algorithm", sort=False)["evals_used"]},
-    )
-
-
-# -- the document --------------------------------------------------------------------------------------
-
-
-@dataclasses.dataclass(frozen=True)
-class Heading:
-    text: str
-    level: int = 2
-
-
-@dataclasses.dataclass(frozen=True)
-class Text:
-    text: str
-
-
-@dataclasses.dataclass(frozen=True)
-class Table:
-    frame: pd.DataFrame  # formatted cells; the index levels become the first columns
-
-
-@dataclasses.dataclass(frozen=True)
-class Figure:
-    stem: str  # files stem.png and stem.svg
-    caption: str
-    draw: Callable[[], object] = dataclasses.field(compare=False)
-
-
-@dataclasses.dataclass(frozen=True)
-class Code:
-    text: str
-    language: str = ""
-
-
-@dataclasses.dataclass(frozen=True)
-class Report:
-    title: str
-    blocks: list
-    latex: dict[str, str]  # file name -> LaTeX text
 
 
 def document(analysis: Analysis, *, against: Analysis | None = None, command: str = "") -> Report:
@@ -180,12 +67,12 @@ def _results(a: Analysis) -> list:
 
 def findings() -> list[dict]:
     """What we found behind the cells that disagree with the paper (``harness/data/findings.toml``)."""
-    with (resources.files("harness") / "data" / "findings.toml").open("rb") as fh:
+    with (resources.files("harness.report") / "data" / "findings.toml").open("rb") as fh:
         return tomllib.load(fh)["finding"]
 
 
 def verdicts(a: Analysis) -> dict[tuple[str, str], bool]:
-    """``(function, algorithm) -> agrees`` for every cell that has a published value (see :mod:`harness.agreement`)."""
+    """``(function, algorithm) -> agrees`` for every cell that has a published value (see :mod:`harness.report.agreement`)."""
     published = a.paper.set_index(["function", "algorithm"])
     optima = _optima(a.dataset)
     out = {}
@@ -412,104 +299,3 @@ def _report_versions() -> dict[str, str]:
         except metadata.PackageNotFoundError:
             out[package] = "not installed"
     return out
-
-
-# -- rendering -----------------------------------------------------------------------------------------
-
-
-def markdown(report: Report) -> str:
-    """The report as Markdown (figures as images linking to their SVG)."""
-    out = [f"# {report.title}\n"]
-    for block in report.blocks:
-        if isinstance(block, Heading):
-            out.append(f"{'#' * block.level} {block.text}\n")
-        elif isinstance(block, Text):
-            out.append(block.text + "\n")
-        elif isinstance(block, Table):
-            out.append(_markdown_table(block.frame))
-        elif isinstance(block, Figure):
-            out.append(f"![{block.stem}]({block.stem}.png)\n\n*{block.caption}* ([SVG]({block.stem}.svg))\n")
-        elif isinstance(block, Code):
-            out.append(f"```{block.language}\n{block.text}\n```\n")
-    return "\n".join(out)
-
-
-def _cells(frame: pd.DataFrame) -> tuple[list[str], list[list[str]], int]:
-    """Header, rows and number of index columns of a formatted table; repeated outer index values blanked."""
-    levels = frame.index.nlevels
-    flat = frame.reset_index()
-    header = [str(c) for c in flat.columns]
-    rows, previous = [], None
-    for values in flat.itertuples(index=False):
-        cells = [str(v) for v in values]
-        if levels > 1:
-            cells[0], previous = ("" if cells[0] == previous else cells[0]), cells[0]
-        rows.append(cells)
-    return header, rows, levels
-
-
-NUMERIC = re.compile(r"^([−+\-]?[\d∞.]|—$|$)")  # cells of columns aligned right: numbers, ∞, —, or empty
-
-
-def _numeric(rows: list[list[str]], column: int) -> bool:
-    return all(NUMERIC.match(row[column]) for row in rows)
-
-
-def _markdown_row(cells: list[str]) -> str:
-    return "| " + " | ".join(c.replace("|", r"\|") for c in cells) + " |"
-
-
-def _markdown_table(frame: pd.DataFrame) -> str:
-    header, rows, levels = _cells(frame)
-    align = ["---:" if i >= levels and _numeric(rows, i) else "---" for i in range(len(header))]
-    lines = [_markdown_row(header), "|" + "|".join(align) + "|"] + [_markdown_row(r) for r in rows]
-    return "\n".join(lines) + "\n"
-
-
-STYLE = """body{font-family:system-ui,sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;color:#222}
-table{border-collapse:collapse;font-size:13px;margin:1em 0}th,td{border:1px solid #ccc;padding:2px 6px}
-td{text-align:right}td.i{text-align:left}th{background:#f2f2f2}img{max-width:100%}
-figure{margin:1em 0}figcaption{font-size:13px;color:#555}pre{background:#f6f6f6;padding:1em;overflow-x:auto}"""
-
-
-def to_html(report: Report) -> str:
-    """The report as one HTML page (figures as PNG linking to their SVG)."""
-    out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
-           f"<title>{html.escape(report.title)}</title><style>{STYLE}</style></head><body>",
-           f"<h1>{html.escape(report.title)}</h1>"]
-    for block in report.blocks:
-        if isinstance(block, Heading):
-            out.append(f"<h{block.level}>{html.escape(block.text)}</h{block.level}>")
-        elif isinstance(block, Text):
-            out.append(f"<p>{html.escape(block.text)}</p>")
-        elif isinstance(block, Table):
-            header, rows, levels = _cells(block.frame)
-            out.append("<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header) + "</tr>")
-            left = [i < levels or not _numeric(rows, i) for i in range(len(header))]
-            for row in rows:
-                out.append("<tr>" + "".join(f'<td class="i">{html.escape(c)}</td>' if left[i] else f"<td>{html.escape(c)}</td>"
-                                            for i, c in enumerate(row)) + "</tr>")
-            out.append("</table>")
-        elif isinstance(block, Figure):
-            out.append(f'<figure><a href="{block.stem}.svg"><img src="{block.stem}.png" alt="{html.escape(block.caption)}">'
-                       f"</a><figcaption>{html.escape(block.caption)}</figcaption></figure>")
-        elif isinstance(block, Code):
-            out.append(f"<pre><code>{html.escape(block.text)}</code></pre>")
-    out.append("</body></html>\n")
-    return "\n".join(out)
-
-
-def write(report: Report, folder: Path) -> list[Path]:
-    """index.md, index.html, the figures (PNG and SVG) and the LaTeX tables into ``folder``."""
-    folder.mkdir(parents=True, exist_ok=True)
-    written = [folder / "index.md", folder / "index.html"]
-    written[0].write_text(markdown(report))
-    written[1].write_text(to_html(report))
-    for name, text in report.latex.items():
-        (folder / name).write_text(text)
-        written.append(folder / name)
-    for block in report.blocks:
-        if isinstance(block, Figure):
-            fig = block.draw()
-            written += figures.save(fig, folder, block.stem)
-    return written

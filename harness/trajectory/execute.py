@@ -15,11 +15,11 @@ import datetime
 import time
 import traceback
 
-from harness.closed_loop import closed_loop
-from harness.execute import Summary, drive
-from harness.execute import versions
-from harness.trajectory_experiment import ControllerSpec, LoopSettings, ScenarioSpec, TrajectoryExperiment, all_runs
-from harness.trajectory_report import run_summary
+from harness.trajectory.loop import closed_loop
+from harness.run.execute import Summary, drive
+from harness.run.execute import versions
+from harness.trajectory.experiment import ControllerSpec, LoopSettings, ScenarioSpec, TrajectoryExperiment, all_runs
+from harness.trajectory.summary import run_summary
 
 
 @dataclasses.dataclass(frozen=True)
@@ -55,7 +55,7 @@ def plan(exp: TrajectoryExperiment, done: set[str], batch_size: int = 20) -> tup
 
 def _records(task: Task) -> list[dict]:
     """The identity part of a task's records, one per seed (``implementation`` and ``problem`` name
-    the controller and the scenario for the shared :class:`~harness.execute.Summary`)."""
+    the controller and the scenario for the shared :class:`~harness.run.execute.Summary`)."""
     stamp = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
     return [dict(key=key, controller=task.controller.label, scenario=task.scenario.label, seed=seed, spec=spec,
                  versions=versions("casadi", "cvxpy", "clarabel"), created=stamp, implementation=task.controller.label,
@@ -87,7 +87,7 @@ def run(exp: TrajectoryExperiment, store, *, executor=None, workers: int | None 
         progress: bool = True) -> Summary:
     """Run every closed loop of ``exp`` not yet in ``store`` (a TrajectoryStore); commit as they finish.
 
-    ``executor`` is one of :mod:`harness.executors` (default: a local process pool of ``workers``
+    ``executor`` is one of :mod:`harness.run.executors` (default: a local process pool of ``workers``
     spawned processes, or this process for one worker).
     """
     start = time.perf_counter()

@@ -16,7 +16,7 @@ import numpy as np
 
 import optimizers
 import problems
-from harness.context import Context
+from harness.run.context import Context
 from optimizers.base import Optimizer
 
 

@@ -7,7 +7,7 @@ seeds at once, the first control is applied (Eq. 4), and the loop moves on (the 
 
 Two kinds of controller share one small interface (:class:`Controller`):
 
-- a registered metaheuristic runs through the harness's own :class:`~harness.context.Context`, so
+- a registered metaheuristic runs through the harness's own :class:`~harness.run.context.Context`, so
   evaluation counting, the best-so-far record and the per-run random streams are the harness's.
   All seeds form one vectorised batch; step k of seed s draws from the streams of the derived seed
   ``s * 2**32 + k``, so seed s gives the same trajectory alone or in any batch. The warm start is
@@ -30,8 +30,8 @@ import numpy as np
 
 import optimizers
 import optimizers.exact  # noqa: F401  (registers the exact solvers)
-from harness.context import Context
-from harness.loop import OptimizerFailure, check_seeds, resolve_optimizer
+from harness.run.context import Context
+from harness.run.loop import OptimizerFailure, check_seeds, resolve_optimizer
 from problems.trajectory import Cost, HorizonProblem, line_of_sight_deg, shifted
 from problems.trajectory import scenario as get_scenario
 from problems.trajectory.namespace import NUMPY

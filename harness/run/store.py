@@ -98,7 +98,7 @@ class Store:
         if row is None or row[0] != SCHEMA_VERSION:
             raise StoreError(f"{self.path} has store schema {row and row[0]!r}; this beetlebench reads {SCHEMA_VERSION!r}")
 
-    # -- shared by every table of the file (harness.trajectory_store keeps its own) -----------
+    # -- shared by every table of the file (harness.trajectory.store keeps its own) -----------
 
     def ensure(self, schema: str) -> None:
         """Create a module's own tables in this store file (``CREATE TABLE IF NOT EXISTS ...``)."""

@@ -17,9 +17,9 @@ import time
 import traceback
 from importlib import metadata
 
-from harness import executors
-from harness.experiment import AlgorithmSpec, Experiment, ProblemSpec, run_key, run_spec
-from harness.loop import minimize
+from harness.run import executors
+from harness.run.experiment import AlgorithmSpec, Experiment, ProblemSpec, run_key, run_spec
+from harness.run.loop import minimize
 
 
 @dataclasses.dataclass(frozen=True)
@@ -136,7 +136,7 @@ def run(exp: Experiment, store, *, executor=None, workers: int | None = None, ba
         progress: bool = True) -> Summary:
     """Run every run of ``exp`` not yet in ``store``; commit each task's records as it finishes.
 
-    ``executor`` is one of :mod:`harness.executors` (default: a local process pool
+    ``executor`` is one of :mod:`harness.run.executors` (default: a local process pool
     of ``workers`` processes, or this process for one worker). Only this process
     writes to the store.
     """

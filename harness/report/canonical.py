@@ -14,7 +14,7 @@ runs (:func:`from_store`); without one, it is read from ``results/NAME/`` (:func
 - ``traces.parquet``: each run's best-so-far and evaluations used on a fixed grid of iterations,
   log-spaced (as COCO's budget-triggered records) plus evenly spaced points for linear axes;
 - ``runtimes.parquet``: the evaluations each run needed to reach each target f* + Δ of the ladder
-  (:mod:`harness.fixed_target`), computed from the full trace, not the grid.
+  (:mod:`harness.report.fixed_target`), computed from the full trace, not the grid.
 """
 
 from __future__ import annotations
@@ -30,8 +30,9 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from harness import fixed_target
-from harness.experiment import Experiment, run_key, run_spec
+from harness.report import fixed_target
+from harness.run.experiment import Experiment, run_key, run_spec
+from harness.run.store import Store, StoreError
 
 FORMAT = "beetlebench-canonical-1"
 DEFAULT_ROOT = Path("results")
@@ -235,3 +236,37 @@ def read(path: Path) -> Dataset:
     traces = pd.read_parquet(path / "traces.parquet").astype(TRACE_COLUMNS)
     runtimes = pd.read_parquet(path / "runtimes.parquet")
     return Dataset(meta, runs, traces, runtimes)
+
+
+# -- where a report's data come from ----------------------------------------------------------------------
+
+
+SOURCES = ("auto", "store", "canonical")
+
+
+def load(exp: Experiment, store_path: Path, *, source: str = "auto", root: Path = DEFAULT_ROOT,
+         seeds: bool = False) -> tuple[Dataset, str]:
+    """``(dataset, where it came from)`` of ``exp``: the store's runs if it has any (or with
+    ``source="store"``), else the canonical data in ``root/NAME`` (``source="canonical"``: always).
+
+    ``seeds``: ``exp`` names other seeds than its file, so the canonical data are narrowed to them.
+    """
+    if source not in SOURCES:
+        raise ValueError(f"source must be one of {', '.join(SOURCES)}, got {source!r}")
+    store_path = Path(store_path)
+    if source != "canonical" and store_path.exists():
+        with Store(store_path) as store:
+            dataset = from_store(exp, store)
+        if len(dataset.runs) or source == "store":
+            return dataset, f"store {store_path}"
+    elif source == "store":
+        raise StoreError(f"no store at {store_path}; run an experiment first or pass --store")
+    path = folder(exp.name, root)
+    try:
+        dataset = read(path)
+    except CanonicalError as exc:
+        where = f"{store_path} has no runs of {exp.name}" if store_path.exists() else f"no store at {store_path}"
+        raise CanonicalError(f"{where}, and {exc}; run the experiment first or pass --store") from None
+    if seeds:
+        dataset = dataset.select_seeds(exp.seeds)
+    return dataset, f"canonical data {path}"

@@ -37,13 +37,14 @@ never silently dropped.
 from __future__ import annotations
 
 import dataclasses
+import json
 from pathlib import Path
 
 import optimizers
 import optimizers.exact  # noqa: F401  (registers the exact solvers)
-from harness import experiment
-from harness.experiment import ExperimentError, run_key, seeds_from_toml
-from harness.loop import check_seeds
+from harness.run import experiment
+from harness.run.experiment import ExperimentError, run_key, seeds_from_toml
+from harness.run.loop import check_seeds
 from problems import trajectory
 
 KIND = "trajectory"
@@ -145,6 +146,61 @@ def load(name_or_path: str) -> TrajectoryExperiment:
 def parse(text: str, origin: str = "<string>") -> TrajectoryExperiment:
     """A :class:`TrajectoryExperiment` from TOML text; every error names ``origin``."""
     return experiment.build_from_toml(_build, text, origin)
+
+
+DEFAULT_CONTROLLERS = ("DBO", "IPOPT-NMPC")
+
+
+def for_scenario(name: str, controllers=DEFAULT_CONTROLLERS, start: tuple[float, float] | None = None
+                 ) -> TrajectoryExperiment:
+    """A one-scenario experiment (``trajectory-NAME``), validated as any experiment file is."""
+    trajectory.scenario(name)
+    names = [c.strip() for c in controllers if c.strip()]
+    if not names:
+        raise ExperimentError("no controllers; name registered optimizers, e.g. DBO,IPOPT-NMPC")
+    for controller in names:
+        optimizers.get(controller)  # an unknown name is an error here, not a missing column
+    entry = {"name": name} if start is None else {"name": name, "start": [float(v) for v in start]}
+    text = "\n".join([
+        f'kind = "{KIND}"', f'name = "trajectory-{name}"',
+        "scenarios = [{" + ", ".join(f"{k} = {json.dumps(v)}" for k, v in entry.items()) + "}]",
+        *(f"[[controllers]]\nname = {json.dumps(c)}" for c in names),
+    ])
+    return parse(text, origin=f"trajectory {name}")
+
+
+def select(name: str, *, controllers=None, seeds=None, start: tuple[float, float] | None = None,
+           no_reference: bool = False, **settings) -> TrajectoryExperiment:
+    """A scenario (``posture1``..) or a trajectory experiment (name or FILE.toml), narrowed and changed.
+
+    ``controllers``: the registered optimizers of a scenario run (default :data:`DEFAULT_CONTROLLERS`),
+    or the labels kept of an experiment's; ``seeds``: other seeds; ``start``: another UAV start
+    (a scenario only); ``no_reference``: no IPOPT solve of the visited states; ``settings``:
+    :class:`LoopSettings` fields to change (None leaves one as is).
+    """
+    if name in trajectory.available():
+        exp = for_scenario(name, DEFAULT_CONTROLLERS if controllers is None else controllers, start)
+    else:
+        known = builtin_names() + experiment.builtin_names("benchmark")  # load() names the wrong kind
+        if not (name in known or name.endswith(".toml") or Path(name).exists()):
+            raise trajectory.UnknownScenarioError(
+                f"unknown scenario or trajectory experiment {name!r}; scenarios: {', '.join(trajectory.available())}; "
+                f"experiments: {', '.join(builtin_names())} (or a FILE.toml)")
+        if start is not None:
+            raise ExperimentError("a start applies to a scenario, not to an experiment")
+        exp = load(name)
+        if controllers is not None:
+            wanted = {c.strip() for c in controllers}
+            unknown = wanted - {c.label for c in exp.controllers + exp.missing}
+            if unknown:
+                raise ExperimentError(f"{exp.name} has no controller(s) {', '.join(sorted(unknown))}")
+            exp = dataclasses.replace(exp, controllers=tuple(c for c in exp.controllers if c.label in wanted))
+    if seeds is not None:
+        exp = exp.with_seeds(seeds)
+    changes = {k: v for k, v in settings.items() if v is not None}
+    if no_reference:
+        changes["reference"] = None
+    return exp.with_settings(**changes) if changes else exp
 
 
 _KEYS = {"kind", "name", "description", "scenarios", "seeds", "duration", "horizon", "reference",

@@ -1,0 +1,16 @@
+"""The run wing: everything between an optimizer and a stored run.
+
+It owns the :class:`~harness.run.context.Context` an optimizer runs in (evaluation, budget, record,
+box), the per-run random streams and their compiled normal fill, the batched loop (:func:`minimize`),
+experiments as data (TOML; the built-in ones are in ``experiments/``), run keys, planning and
+execution over executors (in process, local processes, Dask) and the SQLite results store.
+
+May import: :mod:`problems`, :mod:`optimizers`. Never :mod:`harness.report`,
+:mod:`harness.trajectory`, :mod:`harness.bench` or :mod:`harness.cli`.
+"""
+
+from harness.run.context import Context, ObjectiveError
+from harness.run.loop import BudgetError, OptimizerFailure, Result, minimize
+from harness.run.streams import Streams
+
+__all__ = ["BudgetError", "Context", "ObjectiveError", "OptimizerFailure", "Result", "Streams", "minimize"]

@@ -1,0 +1,70 @@
+"""The metrics of one closed-loop run (:func:`run_summary`), computed when it is stored and again
+when it is reported:
+
+- ``formation_s``: the first time |delta| is within 2 deg of 0 or 180 (|sin delta| <= sin 2 deg);
+  ``optimum_s``: the first time it is within 2 deg of the posture's optimum (0 for postures 1 and 3,
+  180 for 2 and 4, the paper's outcome; the cost has both zero-error branches, so a solver may
+  form the other one);
+- ``error_0``, ``error_77``, ``error_200``, ``error_end``: tracking error (m) at 0, 77 s, 200 s and
+  the end, and the reduction factors ``error_0 / error_77`` and ``error_0 / error_200``;
+- ``min_clearance_m``: the least signed distance to a zone along the whole path (straight segments
+  between states, sampled); ``collisions``: steps whose segment enters a zone;
+- ``solve_median_ms``, ``solve_p95_ms``: time per step (a lockstep batch's time divided by its seeds);
+- ``objective_mean``: the exact horizon cost per step; ``gap_median``, ``gap_p95``: per-step
+  optimality gap J - J_IPOPT against IPOPT solved on the same state (the better of its own
+  warm-started solve and a solve from the controller's plan; negative: better than IPOPT's local
+  optimum), over the steps where IPOPT converged (``reference_success_rate``);
+  ``objective_ratio``: sum J / sum J_IPOPT over those steps; ``time_ratio``: median time per step
+  over IPOPT's median on the same states;
+- ``evaluations_median``, ``iterations_median``, ``success_rate``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+FORM_DEG = 2.0
+CHECKPOINTS = (77.0, 200.0)
+
+
+def _first_time(mask: np.ndarray, t: np.ndarray) -> float:
+    return float(t[np.argmax(mask)]) if mask.any() else math.nan
+
+
+def run_summary(series: dict, scenario) -> dict:
+    """The metrics of one run's series (see the module docstring)."""
+    t, delta, error = series["t_s"], series["delta_deg"], series["error_m"]
+    J, ref = series["objective"], series["reference_objective"]
+    solve = series["solve_s"] * 1e3
+    near = np.abs(np.sin(np.radians(delta))) <= math.sin(math.radians(FORM_DEG))
+    out = {
+        "formation_s": _first_time(near, t),
+        "optimum_s": math.nan if scenario.optimum_deg is None else _first_time(
+            np.abs(((delta - scenario.optimum_deg) + 180) % 360 - 180) <= FORM_DEG, t),
+        "error_0": float(error[0]),
+        "error_end": float(error[-1]),
+        "min_clearance_m": float(np.min(series["path_clearance_m"])),
+        "collisions": int(np.sum(series["path_clearance_m"] <= 0)),
+        "solve_median_ms": float(np.median(solve)),
+        "solve_p95_ms": float(np.percentile(solve, 95)),
+        "objective_mean": float(np.mean(J)),
+        "evaluations_median": float(np.median(series["evaluations"])),
+        "iterations_median": float(np.median(series["iterations"])),
+        "success_rate": float(np.mean(series["success"])),
+    }
+    for c in CHECKPOINTS:
+        e = float(np.interp(c, t, error)) if c <= t[-1] else math.nan
+        out[f"error_{c:g}"] = e
+        out[f"reduction_{c:g}"] = math.nan if math.isnan(e) else out["error_0"] / e if e > 0 else math.inf
+    solved = series["reference_success"].astype(bool)
+    gap = (J - ref)[solved]
+    out["reference_success_rate"] = float(np.mean(solved))
+    out["gap_median"] = float(np.median(gap)) if gap.size else math.nan
+    out["gap_p95"] = float(np.percentile(gap, 95)) if gap.size else math.nan
+    out["objective_ratio"] = float(np.sum(J[solved]) / np.sum(ref[solved])) if gap.size and np.sum(ref[solved]) > 0 \
+        else math.nan
+    ref_time = series["reference_solve_s"][solved]
+    out["time_ratio"] = float(np.median(series["solve_s"]) / np.median(ref_time)) if ref_time.size else math.nan
+    return out
