@@ -26,6 +26,7 @@ from harness.run.store import DEFAULT_PATH, Store, StoreError
 from harness.trajectory import execute as trajectory_execute
 from harness.trajectory import experiment as trajectory_experiments
 from harness.trajectory import report as trajectory_report
+from harness.trajectory.loop import WARM_STARTS
 from harness.trajectory.store import TrajectoryStore
 from problems import trajectory as scenarios
 
@@ -45,7 +46,7 @@ BATCH_SIZE = {"benchmark": 50, "trajectory": 20}  # seeds per task; a trajectory
 # Options that belong to one kind of experiment (dest -> flag); given for the other kind, they are an error.
 TRAJECTORY_ONLY = {"controllers": "--controllers", "duration": "--duration", "iterations": "--iterations",
                    "pop_size": "--pop-size", "horizon": "--horizon", "start": "--start",
-                   "no_reference": "--no-reference"}
+                   "no_reference": "--no-reference", "warm_start": "--warm-start"}
 BENCHMARK_RUN_ONLY = {"scheduler": "--scheduler", "dask_local": "--dask-local", "shard": "--shard"}
 BENCHMARK_REPORT_ONLY = {"data": "--data", "results": "--results", "canonical": "--canonical",
                          "reference": "--reference", "against": "--against", "iohprofiler": "--iohprofiler"}
@@ -199,6 +200,9 @@ def _trajectory_options(p, group: bool = False) -> None:
     g.add_argument("--horizon", type=int, help="Np, predicted steps (default 10)")
     g.add_argument("--start", help="another UAV start for a scenario: --start=X,Y in metres")
     g.add_argument("--no-reference", action="store_true", help="do not solve every visited state with IPOPT")
+    g.add_argument("--warm-start", choices=WARM_STARTS,
+                   help="the previous plan, shifted: evaluated first (default) or injected into the metaheuristics' "
+                        "initial population")
 
 
 # -- argument helpers -----------------------------------------------------------------------------------
@@ -252,7 +256,8 @@ def _trajectory_experiment(args) -> trajectory_experiments.TrajectoryExperiment:
     controllers = args.controllers.split(",") if args.controllers else None
     return trajectory_experiments.select(args.experiment, controllers=controllers, seeds=_seeds(args), start=start,
                                          no_reference=args.no_reference, duration=args.duration,
-                                         iterations=args.iterations, pop_size=args.pop_size, horizon=args.horizon)
+                                         iterations=args.iterations, pop_size=args.pop_size, horizon=args.horizon,
+                                         warm_start=args.warm_start)
 
 
 def _open_store(path: Path, *, must_exist: bool = False) -> Store:

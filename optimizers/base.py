@@ -13,6 +13,9 @@ through the context the harness hands it (``harness.run.context.Context``):
   (MATLAB's ``Bounds``), so inverted boxes resolve to the upper value.
 - ``ctx.t`` (1-based iteration inside ``step``), ``ctx.T`` (the iteration budget),
   ``ctx.pop_size``, ``ctx.n_runs``, ``ctx.dim``.
+- ``ctx.initial_population(x)`` — the drawn initial population with the caller's
+  starting points (``minimize(initial=...)``, a warm-started controller) in its first
+  rows; ``x`` itself without them. An optimizer that calls it sets ``accepts_initial``.
 
 Parameters are dataclass fields whose defaults are the original paper's. The
 state between iterations is whatever the optimizer returns from ``init`` and
@@ -41,6 +44,9 @@ class Optimizer:
     in_bounds: ClassVar[bool] = True
     #: Evaluations per iteration vary from run to run (HHO's dives); ``evaluations`` gives the minimum.
     variable_cost: ClassVar[bool] = False
+    #: ``init`` places the context's starting points in its population (``ctx.initial_population``);
+    #: for an optimizer that does not, the harness evaluates them before ``init`` instead.
+    accepts_initial: ClassVar[bool] = False
 
     def init(self, ctx) -> Any:
         """Create and evaluate the initial population; return the state."""

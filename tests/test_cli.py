@@ -179,3 +179,42 @@ def test_other_bad_inputs_exit_2_with_one_line(tmp_path):
         assert expected in proc.stderr, (args, proc.stderr)
         assert len(proc.stderr.strip().splitlines()) == 1
     assert notes.read_text() == "my notes\n"
+
+
+def test_help_is_plain_text(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    assert "``" not in out and out.count("beetlebench:") == 1 and "run" in out and "trajectory-report" in out
+
+
+TRAJECTORY_OPTIONS = ["--controllers", "IPOPT-NMPC", "--seeds", "0", "--duration", "2"]
+
+
+def test_run_and_report_take_a_trajectory_experiment(tmp_path, capsys):
+    store, out = tmp_path / "t.sqlite", tmp_path / "report"
+    assert main(["run", "paper-trajectory", *TRAJECTORY_OPTIONS, "--store", str(store), "--workers", "1",
+                 "--no-progress"]) == 0
+    assert "4 runs: 4 ok" in capsys.readouterr().out
+    assert main(["report", "paper-trajectory", *TRAJECTORY_OPTIONS, "--store", str(store), "--out", str(out)]) == 0
+    text = (out / "index.md").read_text()
+    assert text.startswith("# paper-trajectory") and "| IPOPT-NMPC | 1 |" in text and "Warm start (evaluate)" in text
+    assert (out / "posture4.png").is_file()
+    assert main(["trajectory", "paper-trajectory", *TRAJECTORY_OPTIONS, "--store", str(store), "--no-progress"]) == 0
+    assert "4 already stored" in capsys.readouterr().out  # the alias runs the same runs
+
+
+@pytest.mark.parametrize("argv, text", [
+    (["run", "smoke", "--controllers", "DBO"], "--controllers applies to trajectory experiments, and 'smoke' is a "
+                                                "benchmark experiment"),
+    (["report", "smoke", "--warm-start", "inject"], "--warm-start applies to trajectory experiments"),
+    (["run", "paper-trajectory", "--shard", "1/2"], "--shard applies to benchmark experiments"),
+    (["report", "paper-trajectory", "--reference", "DBO"], "--reference applies to benchmark experiments"),
+    (["run", "no-such-experiment"], "unknown experiment 'no-such-experiment'; built-in: aedbo-readings"),
+    (["trajectory", "paper-table2"], "'paper-table2' is a benchmark experiment, not a trajectory one"),
+])
+def test_options_of_the_other_kind_and_unknown_names_are_one_line_errors(tmp_path, capsys, argv, text):
+    assert main([*argv, "--store", str(tmp_path / "none.sqlite")]) == 2
+    err = capsys.readouterr().err
+    assert text in err and err.count("\n") == 1
+    assert not (tmp_path / "none.sqlite").exists()

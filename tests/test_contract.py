@@ -92,3 +92,25 @@ def test_an_objective_that_is_nan_everywhere_does_not_crash(name):
     nowhere = Function(lambda X: np.full(X.shape[:-1], np.nan), name="nowhere", dim=3, lower=-1, upper=1)
     res = minimize(name, nowhere, seeds=range(2), iterations=5, pop_size=10)
     assert np.all(res.best_f == np.inf) and np.all(res.nonfinite == res.evals_used)
+
+
+def test_starting_points_join_the_population_or_are_evaluated_first(name):
+    """``initial``: in the initial population of an optimizer that accepts it (no extra evaluation),
+    evaluated before ``init`` for one that does not; the record after init holds it either way, and a
+    seed with its own starting point gives the same bits alone or in a batch."""
+    problem = Logged()
+    point = np.linspace(-2.0, 6.0, problem.dim)  # f = sum((point - 1)^2), far from random-looking
+    seeds = range(3)
+    plain = minimize(name, problem, seeds=seeds, iterations=3, pop_size=10)
+    problem.points.clear()
+    started = minimize(name, problem, seeds=seeds, iterations=3, pop_size=10, initial=[point])
+    f_point = np.sum((point - 1.0) ** 2)
+    assert np.all(started.trace[:, 0] <= f_point)
+    extra = 0 if optimizers.entry(name).cls.accepts_initial else 1
+    assert np.array_equal(started.evals[:, 0], plain.evals[:, 0] + extra)
+    first = problem.points[0].reshape(3, -1, problem.dim)  # the first evaluation call: (R, n, D)
+    assert np.array_equal(first[:, 0], np.broadcast_to(point, (3, problem.dim)))
+    per_run = np.stack([point, point[::-1], np.full(problem.dim, 2.0)])[:, None, :]  # (R, 1, D)
+    batch = minimize(name, Logged(), seeds=seeds, iterations=5, pop_size=10, initial=per_run)
+    alone = minimize(name, Logged(), seeds=[2], iterations=5, pop_size=10, initial=per_run[2:])
+    assert np.array_equal(batch.trace[2], alone.trace[0]) and np.array_equal(batch.best_x[2], alone.best_x[0])

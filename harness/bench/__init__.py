@@ -23,6 +23,11 @@
 
 Timings are wall clock (``perf_counter``) with CPU time (``process_time``) beside
 them: on a shared machine the CPU time is the steadier of the two.
+
+The bench wing owns these measurements, one module per part (``versus_mealpy``, ``scaling``,
+``overhead``, ``paper``), their settings, the machine record and timers (``measure``) and the
+report (``render``). May import: :mod:`harness.run`, :mod:`problems`, :mod:`optimizers` (and mealpy,
+optionally). Never :mod:`harness.report`, :mod:`harness.trajectory` or :mod:`harness.cli`.
 """
 
 

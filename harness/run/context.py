@@ -36,10 +36,16 @@ class Context:
     check_bounds : bool
         Record only points inside the box (for optimizers that evaluate outside it,
         such as HHO's unclipped dives: what they find there is not a solution).
+    initial : array (k, D) or (R, k, D), optional
+        Starting points to place in the initial population (the same k for every
+        run, or k per run; k <= pop_size, inside the box): an optimizer that
+        declares ``accepts_initial`` puts them in its first k individuals through
+        :meth:`initial_population`, and the harness evaluates them before ``init``
+        for one that does not (:func:`harness.run.loop.initialise`).
     """
 
     def __init__(self, problem, seeds, pop_size: int, T: int, max_evals: int | None = None,
-                 check_bounds: bool = False):
+                 check_bounds: bool = False, initial=None):
         self.problem = problem
         self.rng = Streams(seeds)
         self.pop_size = int(pop_size)
@@ -58,6 +64,32 @@ class Context:
         self.nonfinite = np.zeros(R, dtype=np.int64)
         self.best_f = np.full(R, np.inf)
         self.best_x = np.full((R, D), np.nan)  # stays NaN until a finite value is found
+        self.initial = None if initial is None else self._starting_points(initial)
+
+    def _starting_points(self, initial) -> np.ndarray:
+        """``initial`` as (R, k, D), checked: finite, inside the box, at most pop_size per run."""
+        R, D = self._shape
+        X = np.asarray(initial, dtype=float)
+        if X.ndim == 2:
+            X = np.broadcast_to(X, (R, *X.shape))
+        if X.ndim != 3 or X.shape[0] != R or X.shape[2] != D or not 1 <= X.shape[1] <= self.pop_size:
+            raise ValueError(f"initial points must be shaped (k, D={D}) or (R={R}, k, D={D}) with 1 <= k <= "
+                             f"pop_size={self.pop_size}, got {np.shape(initial)}")
+        if not np.isfinite(X).all():
+            raise ValueError("initial points must be finite (no NaN or inf)")
+        if not np.all((X >= self.lower) & (X <= self.upper)):
+            raise ValueError("initial points must lie inside the problem's box [lower, upper]; clip them first")
+        return X
+
+    def initial_population(self, x) -> np.ndarray:
+        """The initial population ``x`` (R, N, D) with its first k individuals replaced by the
+        starting points handed to the context (``initial``); ``x`` itself when there are none, so
+        an optimizer draws its population exactly as without them."""
+        if self.initial is None:
+            return x
+        x = np.array(x, dtype=float)
+        x[:, : self.initial.shape[1]] = self.initial
+        return x
 
     @property
     def n_runs(self) -> int:

@@ -136,6 +136,7 @@ def minimize(
     max_evals: int | None = None,
     pop_size: int = 30,
     dim: int | None = None,
+    initial=None,
     **params,
 ) -> Result:
     """Run ``optimizer`` on ``problem`` once per seed, all seeds in one batch.
@@ -156,6 +157,8 @@ def minimize(
         Population size (the paper: 30).
     dim : int, optional
         Dimension for a named problem that accepts any (f1-f7).
+    initial : array (k, D) or (R, k, D), optional
+        Starting points for the initial population (see :func:`initialise`).
     **params
         Optimizer parameters overriding the defaults (``mutation=False``).
     """
@@ -166,12 +169,12 @@ def minimize(
     if not opt.supports(prob):
         raise ValueError(f"optimizer {name!r} does not support problem {prob.name!r}")
 
-    ctx = Context(prob, seeds, pop_size, T, max_evals, check_bounds=not type(opt).in_bounds)
+    ctx = Context(prob, seeds, pop_size, T, max_evals, check_bounds=not type(opt).in_bounds, initial=initial)
     R = len(seeds)
     trace = np.empty((R, T + 1))
     evals = np.empty((R, T + 1), dtype=np.int64)
     start = time.perf_counter()
-    state = _call(name, "init", opt.init, ctx)
+    state = _call(name, "init", initialise, opt, ctx)
     trace[:, 0], evals[:, 0] = ctx.best_f, ctx.evals
     done = T
     for t in range(1, T + 1):
@@ -199,6 +202,15 @@ def minimize(
         iterations=T,
         max_evals=max_evals,
     )
+
+
+def initialise(optimizer: Optimizer, ctx: Context):
+    """``optimizer.init(ctx)`` with the context's starting points: placed in the initial population by
+    an optimizer that ``accepts_initial``, else evaluated (and charged) before its ``init``, so they
+    join the record either way. Without starting points, just ``init``."""
+    if ctx.initial is not None and not type(optimizer).accepts_initial:
+        ctx.evaluate(ctx.initial)
+    return optimizer.init(ctx)
 
 
 def _call(name, where, fn, *args):

@@ -69,7 +69,8 @@ def execute(task: Task) -> list[dict]:
         opt = task.controller.build()
         result = closed_loop(opt, task.scenario.build(), task.seeds, s.duration, iterations=s.iterations,
                              pop_size=s.pop_size, horizon=s.horizon, model=s.model_instance(),
-                             cost=s.cost_instance(), reference=s.reference, segment_samples=s.segment_samples)
+                             cost=s.cost_instance(), reference=s.reference, segment_samples=s.segment_samples,
+                             warm_start=s.warm_start)
     except Exception:
         return failed_records(task, traceback.format_exc(limit=20))
     scenario = task.scenario.build()

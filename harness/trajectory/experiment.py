@@ -9,6 +9,8 @@ seeds = { start = 0, count = 20 }      # the metaheuristics' seeds (or a list)
 duration = 300                         # seconds of closed loop (a multiple of Ts)
 horizon = 10                           # Np
 reference = "IPOPT-NMPC"               # solves every visited state, for the optimality gap ("" for none)
+warm_start = "evaluate"                # the previous plan, shifted: "evaluate" it first or "inject" it
+                                       # into the metaheuristics' initial population
 segment_samples = 10                   # points per step checked for collisions
 
 [budget]                               # per step, for the metaheuristics
@@ -45,6 +47,7 @@ import optimizers.exact  # noqa: F401  (registers the exact solvers)
 from harness.run import experiment
 from harness.run.experiment import ExperimentError, run_key, seeds_from_toml
 from harness.run.loop import check_seeds
+from harness.trajectory.loop import WARM_STARTS
 from problems import trajectory
 
 KIND = "trajectory"
@@ -92,6 +95,7 @@ class LoopSettings:
     cost: dict = dataclasses.field(default_factory=dict)
     reference: str | None = "IPOPT-NMPC"
     segment_samples: int = 10
+    warm_start: str = "evaluate"  # or "inject" (harness.trajectory.loop)
 
     def model_instance(self):
         return trajectory.error_model(self.model, **self.model_params)
@@ -107,6 +111,8 @@ class LoopSettings:
                 raise ExperimentError(f"{label} must be a positive integer, got {value!r}")
         if isinstance(self.duration, bool) or not isinstance(self.duration, (int, float)) or self.duration <= 0:
             raise ExperimentError(f"duration must be a positive number of seconds, got {self.duration!r}")
+        if self.warm_start not in WARM_STARTS:
+            raise ExperimentError(f"warm_start must be one of {', '.join(WARM_STARTS)}, got {self.warm_start!r}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -204,7 +210,7 @@ def select(name: str, *, controllers=None, seeds=None, start: tuple[float, float
 
 
 _KEYS = {"kind", "name", "description", "scenarios", "seeds", "duration", "horizon", "reference",
-         "segment_samples", "budget", "model", "cost", "controllers"}
+         "segment_samples", "warm_start", "budget", "model", "cost", "controllers"}
 
 
 def _build(data: dict, text: str, origin: str) -> TrajectoryExperiment:
@@ -228,6 +234,7 @@ def _build(data: dict, text: str, origin: str) -> TrajectoryExperiment:
         iterations=budget.get("iterations", 50), pop_size=budget.get("pop_size", 30),
         model=model.get("name", "eq53"), model_params=dict(model.get("params", {})), cost=dict(data.get("cost", {})),
         reference=reference, segment_samples=data.get("segment_samples", 10),
+        warm_start=data.get("warm_start", "evaluate"),
     )
     settings.validate()
     if reference is not None:
@@ -304,6 +311,8 @@ def run_spec(controller: ControllerSpec, scenario: ScenarioSpec, settings: LoopS
     }
     if type(opt).kind != "exact":
         spec.update(iterations=settings.iterations, pop_size=settings.pop_size)
+        if settings.warm_start != "evaluate":  # the default is in no key, so every stored key stays
+            spec.update(warm_start=settings.warm_start)
     return spec
 
 

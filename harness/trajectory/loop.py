@@ -10,10 +10,13 @@ Two kinds of controller share one small interface (:class:`Controller`):
 - a registered metaheuristic runs through the harness's own :class:`~harness.run.context.Context`, so
   evaluation counting, the best-so-far record and the per-run random streams are the harness's.
   All seeds form one vectorised batch; step k of seed s draws from the streams of the derived seed
-  ``s * 2**32 + k``, so seed s gives the same trajectory alone or in any batch. The warm start is
-  evaluated (and charged) first, so the plan applied is the best of the warm start and everything
-  the optimizer evaluated: the Optimizer contract has no way to hand an algorithm a point for its
-  initial population, so the warm start joins the harness's record instead.
+  ``s * 2**32 + k``, so seed s gives the same trajectory alone or in any batch. The warm start
+  (``warm_start``) is either evaluated (and charged) first, ``"evaluate"`` (the default, as every
+  stored run): it joins the harness's record, so the plan applied is the best of the warm start and
+  everything the optimizer evaluated, but the optimizer's population never holds it; or injected,
+  ``"inject"``: it is the first individual of the optimizer's initial population
+  (``Context(initial=...)``), so the search starts from it, and it is charged once, as part of
+  ``init`` (an optimizer that cannot take starting points, FOA, has it evaluated first instead).
 - an exact solver (``kind = "exact"``) runs through its session (built once, warm-started per run).
 
 Every plan is scored with the problem's exact NumPy cost, so objectives compare like for like, and
@@ -31,7 +34,7 @@ import numpy as np
 import optimizers
 import optimizers.exact  # noqa: F401  (registers the exact solvers)
 from harness.run.context import Context
-from harness.run.loop import OptimizerFailure, check_seeds, resolve_optimizer
+from harness.run.loop import OptimizerFailure, check_seeds, initialise, resolve_optimizer
 from problems.trajectory import Cost, HorizonProblem, line_of_sight_deg, shifted
 from problems.trajectory import scenario as get_scenario
 from problems.trajectory.namespace import NUMPY
@@ -57,22 +60,29 @@ class StepPlan:
     solve_s: np.ndarray  # (R,) seconds per run (a lockstep batch's time divided by R)
 
 
+WARM_STARTS = ("evaluate", "inject")
+
+
 class MetaheuristicController:
-    """A registered metaheuristic run for ``iterations`` x ``pop_size`` at each step."""
+    """A registered metaheuristic run for ``iterations`` x ``pop_size`` at each step, warm-started
+    by ``warm_start`` (see the module docstring)."""
 
     kind = "metaheuristic"
 
-    def __init__(self, optimizer, iterations: int, pop_size: int):
+    def __init__(self, optimizer, iterations: int, pop_size: int, warm_start: str = "evaluate"):
         self.name, self.optimizer = resolve_optimizer(optimizer)
         for label, value in (("iterations", iterations), ("pop_size", pop_size)):
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
                 raise LoopError(f"{label} must be a positive integer, got {value!r}")
-        self.iterations, self.pop_size = int(iterations), int(pop_size)
+        if warm_start not in WARM_STARTS:
+            raise LoopError(f"warm_start must be one of {', '.join(WARM_STARTS)}, got {warm_start!r}")
+        self.iterations, self.pop_size, self.warm_start = int(iterations), int(pop_size), warm_start
         self.seeds: tuple[int, ...] = ()
 
     def spec(self) -> dict:
-        return {"controller": self.name, "version": type(self.optimizer).version, "params": self.optimizer.params(),
+        spec = {"controller": self.name, "version": type(self.optimizer).version, "params": self.optimizer.params(),
                 "iterations": self.iterations, "pop_size": self.pop_size}
+        return spec if self.warm_start == "evaluate" else {**spec, "warm_start": self.warm_start}
 
     def supports(self, problem) -> bool:
         return self.optimizer.supports(problem)
@@ -81,10 +91,14 @@ class MetaheuristicController:
         self.seeds = tuple(seeds)
 
     def plan(self, problem, step: int) -> StepPlan:
-        ctx = Context(problem, step_seeds(self.seeds, step), self.pop_size, self.iterations)
+        warm = problem.warm_start()[:, None, :]
+        inject = self.warm_start == "inject"
+        ctx = Context(problem, step_seeds(self.seeds, step), self.pop_size, self.iterations,
+                      initial=warm if inject else None)
         start = time.perf_counter()
-        ctx.evaluate(problem.warm_start()[:, None, :])
-        state = self._call("init", self.optimizer.init, ctx)
+        if not inject:
+            ctx.evaluate(warm)
+        state = self._call("init", initialise, self.optimizer, ctx)
         for t in range(1, self.iterations + 1):
             ctx.t = t
             state = self._call(f"step at iteration {t}", self.optimizer.step, ctx, state)
@@ -133,12 +147,12 @@ class ExactController:
                         plan.success, plan.solve_s)
 
 
-def controller(optimizer, iterations: int = 50, pop_size: int = 30):
+def controller(optimizer, iterations: int = 50, pop_size: int = 30, warm_start: str = "evaluate"):
     """The controller for a registered name (or an optimizer instance), by its ``kind``."""
     name, instance = resolve_optimizer(optimizer)
     if instance.kind == "exact":
         return ExactController(instance)
-    return MetaheuristicController(instance, iterations, pop_size)
+    return MetaheuristicController(instance, iterations, pop_size, warm_start)
 
 
 def step_seeds(seeds, step: int) -> tuple[int, ...]:
@@ -221,6 +235,7 @@ def closed_loop(
     cost: Cost = Cost(),
     reference: str | None = "IPOPT-NMPC",
     segment_samples: int = 10,
+    warm_start: str = "evaluate",
 ) -> Trajectory:
     """Run ``controller`` on ``scenario`` for ``duration`` seconds, one closed loop per seed.
 
@@ -236,12 +251,15 @@ def closed_loop(
     horizon : Np (ours: 10). model, cost : of the horizon problem.
     reference : an exact solver that also solves every visited state (None: no gap).
     segment_samples : points per step at which the straight path between states is checked.
+    warm_start : how a metaheuristic gets the previous plan shifted by one stage: ``"evaluate"``
+        (evaluated first, into the record; the default) or ``"inject"`` (the first individual of its
+        initial population). Exact solvers warm-start their own way.
     """
     sc = get_scenario(scenario)
     seeds = check_seeds(seeds)
     ctrl = controller_or_name
     if not hasattr(ctrl, "plan"):
-        ctrl = controller(controller_or_name, iterations, pop_size)
+        ctrl = controller(controller_or_name, iterations, pop_size, warm_start)
     problem = HorizonProblem(sc, horizon, model, cost)
     if not ctrl.supports(problem):
         raise UnsupportedProblemError(f"controller {ctrl.name!r} does not support the horizon problem {problem.name!r}")

@@ -208,9 +208,9 @@ NOTES = """
   exact); O(s) = ((m² − s²)/s²)² for 0 < s ≤ m, m = 500 m, continued below a floor by its Taylor
   expansion (metaheuristics: floor 5 m, O = 1e8; exact solvers: floor = s_min = 50 m plus the hard
   constraint s ≥ 50 m).
-- Warm start: the previous plan shifted by one stage. Metaheuristics: evaluated first, so the plan
-  applied is the best of it and everything the optimizer evaluated (the Optimizer contract cannot put
-  a point into an algorithm's initial population). IPOPT: primal (controls and rolled-out states)
+- Warm start: the previous plan shifted by one stage. Metaheuristics: as the line at the top says,
+  evaluated first (the default), so the plan applied is the best of it and everything the optimizer
+  evaluated, or injected as the first individual of the initial population. IPOPT: primal (controls and rolled-out states)
   and dual (multipliers) shifted, `warm_start_init_point`; a failed warm solve is retried cold.
 - Both zero-error branches count as the configuration (|δ| → 0 behind the platform, 180° between
   platform and target); δ→opt is the posture's own branch. Flying over the platform switches branch,
@@ -248,6 +248,15 @@ def checks(table: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
+WARM_START_TEXT = {
+    "evaluate": "each step's metaheuristic first evaluates the previous plan shifted by one stage, which joins "
+                "the record (the plan applied is the best of it and everything the optimizer evaluated) but not "
+                "the population; `warm_start = \"inject\"` (`--warm-start inject`) puts it in the population instead.",
+    "inject": "the previous plan shifted by one stage is the first individual of each step's initial population "
+              "(FOA, which cannot take starting points, evaluates it first instead).",
+}
+
+
 def markdown(exp: TrajectoryExperiment, store, out_dir) -> str:
     """The report of ``exp``: per scenario the four-panel figure and the table; writes the figures."""
     out_dir = Path(out_dir)
@@ -258,6 +267,7 @@ def markdown(exp: TrajectoryExperiment, store, out_dir) -> str:
     text.write(f"# {exp.name}\n\n{exp.description}\n\n")
     text.write(f"Closed loop {s.duration:g} s, Np = {s.horizon}, error model {s.model}; metaheuristics "
                f"{s.iterations} iterations x population {s.pop_size} per step; reference {s.reference}.\n")
+    text.write(f"\nWarm start ({s.warm_start}): {WARM_START_TEXT[s.warm_start]}\n")
     if exp.missing:
         text.write(f"\nMissing (named by the experiment but not registered): "
                    f"{', '.join(c.label for c in exp.missing)}.\n")

@@ -278,7 +278,7 @@ class AEDBO(DBO):
             return super().init(ctx)
         N, D = ctx.pop_size, ctx.dim
         z = chaotic_population(ctx.rng, N, D, self.zeta, self.kappa, self.tent_branch, self.tent_wrap, self.tent_axis)
-        X = ctx.lower + (ctx.upper - ctx.lower) * z  # Eq. (60)
+        X = ctx.initial_population(ctx.lower + (ctx.upper - ctx.lower) * z)  # Eq. (60)
         opposite = centroid_opposition(X, ctx.rng.random(N, D))
         both = np.concatenate([X, opposite], axis=1)
         fit = np.concatenate([ctx.evaluate(X), ctx.evaluate(opposite)], axis=1)

@@ -156,6 +156,7 @@ class DBO(Optimizer):
     """
 
     version = "1"
+    accepts_initial = True
 
     b: float = 0.3
     k: float = 0.1
@@ -187,7 +188,7 @@ class DBO(Optimizer):
     # -- the algorithm --------------------------------------------------------
 
     def init(self, ctx) -> DBOState:
-        x = ctx.rng.uniform(ctx.lower, ctx.upper, ctx.pop_size, ctx.dim)
+        x = ctx.initial_population(ctx.rng.uniform(ctx.lower, ctx.upper, ctx.pop_size, ctx.dim))
         return self.start(x, ctx.evaluate(x))
 
     @staticmethod

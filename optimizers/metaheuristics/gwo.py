@@ -124,9 +124,10 @@ class GWO(Optimizer):
     """
 
     version = "1"
+    accepts_initial = True
 
     def init(self, ctx) -> GWOState:
-        x = ctx.rng.uniform(ctx.lower, ctx.upper, ctx.pop_size, ctx.dim)
+        x = ctx.initial_population(ctx.rng.uniform(ctx.lower, ctx.upper, ctx.pop_size, ctx.dim))
         R, D = ctx.n_runs, ctx.dim
         return self.sweep(ctx, x, Leader.unset(R, D), Leader.unset(R, D), Leader.unset(R, D))
 

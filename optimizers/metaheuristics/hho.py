@@ -181,6 +181,7 @@ class HHO(Optimizer):
     """
 
     version = "1"
+    accepts_initial = True
     in_bounds = False  # HHO.m evaluates its dives Y, Z unclipped (``clip_dives=False``)
     variable_cost = True  # each diving hawk costs extra calls
 
@@ -194,7 +195,7 @@ class HHO(Optimizer):
         return pop_size, pop_size  # plus the dives' calls, which vary
 
     def init(self, ctx) -> HHOState:
-        x = ctx.rng.uniform(ctx.lower, ctx.upper, ctx.pop_size, ctx.dim)
+        x = ctx.initial_population(ctx.rng.uniform(ctx.lower, ctx.upper, ctx.pop_size, ctx.dim))
         return self.sweep(ctx, x, Leader.unset(ctx.n_runs, ctx.dim))
 
     def step(self, ctx, s: HHOState) -> HHOState:

@@ -116,6 +116,7 @@ class PSO(Optimizer):
     """
 
     version = "1"
+    accepts_initial = True
 
     w_max: float = 0.9
     w_min: float = 0.4
@@ -139,7 +140,7 @@ class PSO(Optimizer):
 
     def init(self, ctx) -> PSOState:
         N, D = ctx.pop_size, ctx.dim
-        x = ctx.rng.uniform(ctx.lower, ctx.upper, N, D)
+        x = ctx.initial_population(ctx.rng.uniform(ctx.lower, ctx.upper, N, D))
         v = self.v_init * ctx.rng.random(N, D) if self.v_init else np.zeros((ctx.n_runs, N, D))
         pbest, pbest_f = np.zeros((ctx.n_runs, N, D)), np.full((ctx.n_runs, N), np.inf)
         return self.sweep(ctx, x, v, pbest, pbest_f, Leader.unset(ctx.n_runs, D))

@@ -156,6 +156,7 @@ class SSA(Optimizer):
     """
 
     version = "1"
+    accepts_initial = True
 
     PD: float = 0.2
     ST: float = 0.8
@@ -173,7 +174,7 @@ class SSA(Optimizer):
         return pop_size, pop_size + scout_count(pop_size, self.n_scouts, self.SD)
 
     def init(self, ctx) -> SSAState:
-        x = ctx.rng.uniform(ctx.lower, ctx.upper, ctx.pop_size, ctx.dim)
+        x = ctx.initial_population(ctx.rng.uniform(ctx.lower, ctx.upper, ctx.pop_size, ctx.dim))
         fit = ctx.evaluate(x)
         best = np.argmin(fit, axis=1)
         return SSAState(x=x, fit=fit, pX=x.copy(), pFit=fit.copy(), bestX=pick(x, best),

@@ -140,12 +140,13 @@ class WOA(Optimizer):
     """
 
     version = "1"
+    accepts_initial = True
 
     b: float = 1.0
     p_spiral: float = 0.5
 
     def init(self, ctx) -> WOAState:
-        x = ctx.rng.uniform(ctx.lower, ctx.upper, ctx.pop_size, ctx.dim)
+        x = ctx.initial_population(ctx.rng.uniform(ctx.lower, ctx.upper, ctx.pop_size, ctx.dim))
         return self.sweep(ctx, x, Leader.unset(ctx.n_runs, ctx.dim))
 
     def step(self, ctx, s: WOAState) -> WOAState:

@@ -1,0 +1,59 @@
+"""The README works as written: every Python snippet runs, and every TOML snippet parses."""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness.run import experiment
+
+README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+BLOCKS = re.findall(r"^```(\w+)\n(.*?)^```$", README, flags=re.S | re.M)
+PYTHON = [code for language, code in BLOCKS if language == "python"]
+TOML = [code for language, code in BLOCKS if language == "toml"]
+
+
+def test_the_readme_has_the_snippets_this_file_checks():
+    assert len(PYTHON) == 2 and len(TOML) == 2
+    assert "from harness import minimize" in PYTHON[0] and "harness.closed_loop(" in PYTHON[1]
+
+
+def run(code: str) -> dict:
+    namespace: dict = {"__name__": "readme"}
+    exec(compile(code, "README.md", "exec"), namespace)  # noqa: S102 - the README's own code
+    return namespace
+
+
+def test_the_python_api_snippet_runs_and_gives_what_its_comments_say():
+    ns = run(PYTHON[0])
+    res, start = ns["res"], ns["start"]
+    assert res.best_f.shape == (100,) and res.best_x.shape == (100, 30)
+    assert res.trace.shape == res.evals.shape == (100, 501)
+    assert np.all(np.diff(res.trace, axis=1) <= 0) and res.wall_s > 0
+    assert np.all(start.best_f <= 30 * 0.5**2)  # the handed point, f1(0.5, ..., 0.5) = 7.5, is a floor
+
+
+@pytest.mark.slow
+def test_the_closed_loop_snippet_runs():
+    ns = run(PYTHON[1])
+    traj, injected = ns["traj"], ns["injected"]
+    assert traj.error_m.shape == injected.error_m.shape == (4, 21)
+    assert traj.objective.shape == traj.reference_objective.shape == (4, 20)
+    assert np.isfinite(traj.objective).all() and np.isfinite(traj.reference_objective).all()
+    assert not np.array_equal(traj.control, injected.control)  # the warm start is really handed over
+
+
+def test_the_experiment_snippet_is_a_valid_experiment():
+    exp = experiment.parse(TOML[0], "README.md")
+    assert [a.name for a in exp.algorithms] == ["DBO"] and exp.algorithms[0].params == {"dance_exclusion": True}
+    assert [p.label for p in exp.problems] == ["f1", "f5@10"] and exp.seeds == tuple(range(30))
+    assert exp.iterations == 500 and exp.pop_size == 30
+
+
+def test_the_plugin_snippet_names_an_entry_point():
+    data = tomllib.loads(TOML[1])
+    assert data["project"]["entry-points"]["beetlebench.optimizers"] == {"MyAlgo": "mypackage:MyAlgo"}
