@@ -10,6 +10,7 @@ import problems
 from harness import minimize
 from harness.run.context import Context
 from harness.trajectory.loop import LoopError, closed_loop
+from problems.trajectory import scenario
 
 
 def context(initial=None, seeds=(0, 1), pop_size=4):
@@ -75,3 +76,15 @@ def test_warm_start_modes_of_the_closed_loop():
     assert np.array_equal(evaluated.state[:, 0], injected.state[:, 0])
     assert not np.array_equal(evaluated.control, injected.control)
     assert injected.spec["warm_start"] == "inject" and "warm_start" not in evaluated.spec
+
+
+def test_a_controller_that_evaluates_outside_the_box_applies_only_feasible_plans():
+    """HHO dives unclipped: as in minimize, only points inside the box count for its record, so every
+    applied plan is feasible and an injected warm start (the previous plan) is always in the box."""
+    for warm_start in ("evaluate", "inject"):
+        traj = closed_loop("HHO", "posture1", seeds=[0, 1], duration=4, iterations=3, pop_size=6, reference=None,
+                           warm_start=warm_start)
+        uav = scenario("posture1").uav
+        u_v, u_omega = traj.control[..., 0], traj.control[..., 1]  # Eqs. (2)-(3) of unit controls in [-1, 1]
+        assert np.isfinite(traj.objective).all()
+        assert np.all(np.abs(u_v - uav.v0) <= uav.v_max) and np.all(np.abs(u_omega) <= uav.omega_max)

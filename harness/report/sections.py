@@ -66,7 +66,7 @@ def _results(a: Analysis) -> list:
 
 
 def findings() -> list[dict]:
-    """What we found behind the cells that disagree with the paper (``harness/data/findings.toml``)."""
+    """What we found behind the cells that disagree with the paper (``harness/report/data/findings.toml``)."""
     with (resources.files("harness.report") / "data" / "findings.toml").open("rb") as fh:
         return tomllib.load(fh)["finding"]
 

@@ -5,10 +5,12 @@ shifted by one stage (the warm start) become the per-run parameters of one
 :class:`~problems.trajectory.HorizonProblem`; the controller plans the next Np controls for all
 seeds at once, the first control is applied (Eq. 4), and the loop moves on (the paper's Steps 1-4).
 
-Two kinds of controller share one small interface (:class:`Controller`):
+Two kinds of controller share one small interface (``spec``, ``supports``, ``start``, ``plan``):
 
 - a registered metaheuristic runs through the harness's own :class:`~harness.run.context.Context`, so
-  evaluation counting, the best-so-far record and the per-run random streams are the harness's.
+  evaluation counting, the best-so-far record and the per-run random streams are the harness's (and,
+  as in :func:`~harness.run.loop.minimize`, only points inside the box count for one that evaluates
+  outside it, HHO: the plan applied is always a feasible one).
   All seeds form one vectorised batch; step k of seed s draws from the streams of the derived seed
   ``s * 2**32 + k``, so seed s gives the same trajectory alone or in any batch. The warm start
   (``warm_start``) is either evaluated (and charged) first, ``"evaluate"`` (the default, as every
@@ -94,7 +96,7 @@ class MetaheuristicController:
         warm = problem.warm_start()[:, None, :]
         inject = self.warm_start == "inject"
         ctx = Context(problem, step_seeds(self.seeds, step), self.pop_size, self.iterations,
-                      initial=warm if inject else None)
+                      check_bounds=not type(self.optimizer).in_bounds, initial=warm if inject else None)
         start = time.perf_counter()
         if not inject:
             ctx.evaluate(warm)
