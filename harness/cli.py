@@ -12,6 +12,8 @@ naming the problem, and exit code 2.
 from __future__ import annotations
 
 import argparse
+import os
+import shlex
 import sqlite3
 import sys
 from pathlib import Path
@@ -20,9 +22,11 @@ import optimizers
 import problems
 from harness import bench, report
 from harness.report import canonical, export, iohprofiler
-from harness.run import execute, executors
+from harness.run import execute, executors, numerics
 from harness.run import experiment as experiments
+from harness.run.numerics import NumericsError
 from harness.run.store import DEFAULT_PATH, Store, StoreError
+from harness.trajectory import canonical as trajectory_canonical
 from harness.trajectory import execute as trajectory_execute
 from harness.trajectory import experiment as trajectory_experiments
 from harness.trajectory import report as trajectory_report
@@ -31,7 +35,7 @@ from harness.trajectory.store import TrajectoryStore
 from problems import trajectory as scenarios
 
 USER_ERRORS = (ValueError, LookupError, TypeError, StoreError, sqlite3.DatabaseError, optimizers.PluginError,
-               ImportError, ConnectionError)
+               ImportError, ConnectionError, NumericsError)
 
 DESCRIPTION = """\
 beetlebench: benchmark swarm metaheuristics against each other and against exact solvers, with many
@@ -48,8 +52,7 @@ TRAJECTORY_ONLY = {"controllers": "--controllers", "duration": "--duration", "it
                    "pop_size": "--pop-size", "horizon": "--horizon", "start": "--start",
                    "no_reference": "--no-reference", "warm_start": "--warm-start"}
 BENCHMARK_RUN_ONLY = {"scheduler": "--scheduler", "dask_local": "--dask-local", "shard": "--shard"}
-BENCHMARK_REPORT_ONLY = {"data": "--data", "results": "--results", "canonical": "--canonical",
-                         "reference": "--reference", "against": "--against", "iohprofiler": "--iohprofiler"}
+BENCHMARK_REPORT_ONLY = {"reference": "--reference", "against": "--against", "iohprofiler": "--iohprofiler"}
 
 
 def main(argv=None) -> int:
@@ -95,6 +98,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seeds", help="override the seeds, as for run")
     p.add_argument("--out", type=Path, help="folder to write the report into (default reports/NAME)")
     _store_option(p)
+    _data_options(p)
     _benchmark_report_options(p)
     _trajectory_options(p, group=True)
     p.set_defaults(command=cmd_report)
@@ -115,6 +119,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seeds", help="the metaheuristics' seeds, as for run")
     p.add_argument("--out", type=Path, help="folder for index.md and the figures (default reports/NAME)")
     _store_option(p)
+    _data_options(p)
     _trajectory_options(p)
     p.set_defaults(command=cmd_trajectory_report)
 
@@ -138,6 +143,11 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--traces", action="store_true", help="also write the convergence traces (long format)")
     _store_option(p)
     p.set_defaults(command=cmd_export)
+
+    p = sub.add_parser("numerics", help="the numerics profile this process computes under (part of every run key)")
+    p.add_argument("--env", action="store_true",
+                   help="print the profile's environment as shell exports, for workers started by hand")
+    p.set_defaults(command=cmd_numerics)
 
     p = sub.add_parser("bench", help="speed: against mealpy, scaling with seeds/population/dimension, overhead "
                        "beyond the objective; --report writes reports/performance")
@@ -172,15 +182,18 @@ def _benchmark_run_options(p) -> None:
     g.add_argument("--shard", metavar="I/N", help="only the I-th of N disjoint slices of the seeds (1-based)")
 
 
-def _benchmark_report_options(p) -> None:
-    g = p.add_argument_group("benchmark experiments only")
-    g.add_argument("--data", choices=canonical.SOURCES,
+def _data_options(p) -> None:
+    p.add_argument("--data", choices=canonical.SOURCES, default="auto",
                    help="read the runs from the store, or from the canonical data (default auto: the store when it "
                         "has runs of the experiment, else the canonical data)")
-    g.add_argument("--results", type=Path,
+    p.add_argument("--results", type=Path, default=canonical.DEFAULT_ROOT,
                    help=f"folder of the canonical data (default {canonical.DEFAULT_ROOT})")
-    g.add_argument("--canonical", action="store_true",
+    p.add_argument("--canonical", action="store_true",
                    help="also write the canonical data (RESULTS/NAME) from the store, to commit beside the report")
+
+
+def _benchmark_report_options(p) -> None:
+    g = p.add_argument_group("benchmark experiments only")
     g.add_argument("--reference",
                    help=f"the algorithm the others are tested against (default {report.DEFAULT_REFERENCE})")
     g.add_argument("--against", metavar="EXPERIMENT",
@@ -361,22 +374,14 @@ def cmd_report(args) -> int:
         return cmd_trajectory_report(args)
     _only_for(args, kind, TRAJECTORY_ONLY, "trajectory")
     exp = _experiment(args)
-    root = args.results or canonical.DEFAULT_ROOT
-    source = args.data or "auto"
-    dataset, origin = canonical.load(exp, args.store, source=source, root=root, seeds=bool(args.seeds))
+    dataset, origin = canonical.load(exp, args.store, source=args.data, root=args.results, seeds=bool(args.seeds))
     from_store = origin.startswith("store")
-    if args.canonical:
-        if not from_store:
-            raise StoreError(f"--canonical writes the canonical data from a store, and {args.store} has no runs of "
-                             f"{exp.name}")
-        files = canonical.write(dataset, canonical.folder(exp.name, root))
-        print(f"canonical data written to {files[0].parent} ({sum(f.stat().st_size for f in files) / 1e6:.1f} MB)",
-              file=sys.stderr)
+    _write_canonical(args, exp.name, dataset, origin, canonical.write)
     other = None
     if args.against:
         other_exp = experiments.load(args.against)
         other_exp = other_exp.with_seeds(exp.seeds) if args.seeds else other_exp
-        other = canonical.load(other_exp, args.store, source=source, root=root, seeds=bool(args.seeds))[0]
+        other = canonical.load(other_exp, args.store, source=args.data, root=args.results, seeds=bool(args.seeds))[0]
     reference = args.reference or report.DEFAULT_REFERENCE
     command = " ".join(["beetlebench report", exp.name] + (["--seeds", args.seeds] if args.seeds else [])
                        + (["--reference", reference] if reference != report.DEFAULT_REFERENCE else [])
@@ -396,13 +401,25 @@ def cmd_report(args) -> int:
 
 def cmd_trajectory_report(args) -> int:
     exp = _trajectory_experiment(args)
-    if not args.store.exists():
-        raise StoreError(f"no store at {args.store}; run `beetlebench run {args.experiment}` first or pass --store")
-    with _open_store(args.store) as store:
-        path = trajectory_report.write(exp, TrajectoryStore(store), args.out or Path("reports") / exp.name)
-    print(path.read_text())
-    print(f"written to {path}", file=sys.stderr)
+    dataset, origin = trajectory_canonical.load(exp, args.store, source=args.data, root=args.results)
+    _write_canonical(args, exp.name, dataset, origin, trajectory_canonical.write)
+    out = args.out or Path("reports") / exp.name
+    paths = trajectory_report.write(exp, dataset, out)
+    print(paths[0].read_text())
+    print(f"{exp.name}: {len(dataset.runs)} runs from {origin}; written to {', '.join(map(str, paths))}",
+          file=sys.stderr)
     return 0
+
+
+def _write_canonical(args, name: str, dataset, origin: str, write) -> None:
+    """With --canonical, ``write(dataset, RESULTS/NAME)`` of a dataset taken from the store."""
+    if not args.canonical:
+        return
+    if not origin.startswith("store"):
+        raise StoreError(f"--canonical writes the canonical data from a store, and {args.store} has no runs of {name}")
+    files = write(dataset, canonical.folder(name, args.results))
+    print(f"canonical data written to {files[0].parent} ({sum(f.stat().st_size for f in files) / 1e6:.1f} MB)",
+          file=sys.stderr)
 
 
 def cmd_reproduce(args) -> int:
@@ -444,6 +461,17 @@ def cmd_export(args) -> int:
         long = export.traces(runs)
         path = export.write(long, export.traces_path(out), args.format)
         print(f"{len(long)} trace points written to {path}")
+    return 0
+
+
+def cmd_numerics(args) -> int:
+    if args.env:
+        for name, value in numerics.ENVIRONMENT.items():
+            print(f"export {name}={shlex.quote(os.environ.get(name, value))}")
+        return 0
+    print(numerics.fingerprint())
+    for name, value in numerics.current().items():
+        print(f"  {name}: {' '.join(value) if isinstance(value, list) else value}")
     return 0
 
 

@@ -5,6 +5,7 @@ import sqlite3
 import numpy as np
 import pytest
 
+from harness.run.numerics import fingerprint
 from harness.run.store import Store, StoreError, pack, unpack
 
 
@@ -12,7 +13,7 @@ def record(key, status="ok", **extra):
     rec = dict(key=key, implementation="DBO", version="1", params={"b": 0.3}, problem="f1", dim=3, pop_size=30,
                iterations=10, max_evals=None, seed=int(key[-1]), status=status, error=None,
                best_f=1.5e-300, best_x=np.array([1e-160, -2.0, np.pi]), evals_used=330, nonfinite=0, wall_s=0.01,
-               trace=np.geomspace(1e4, 1.5e-300, 11), trace_evals=np.arange(30, 331, 30), versions={"numpy": "x"},
+               trace=np.geomspace(1e4, 1.5e-300, 11), trace_evals=np.arange(30, 331, 30), versions={"numpy": "x", "numerics": fingerprint()},
                created="2026-01-01T00:00:00+00:00")
     rec.update(extra)
     return rec

@@ -4,11 +4,13 @@ import dataclasses
 import sqlite3
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import optimizers
 from harness.cli import main
 from harness.trajectory import execute as trajectory_execute
+from harness.trajectory import canonical as trajectory_canonical
 from harness.trajectory import report as trajectory_report
 from harness.trajectory.loop import closed_loop, step_seeds
 from harness.run.store import Store
@@ -128,9 +130,19 @@ def test_experiment_runs_are_stored_and_resume(tmp_path):
         assert np.array_equal(fresh["state"], direct.state[0]) and np.array_equal(fresh["t_s"], direct.t_s)
         assert len(store) == 0  # the benchmark table is untouched
         out = tmp_path / "report"
-        text = trajectory_report.markdown(exp, runs, out)
-    assert (out / "posture1.png").exists() and (out / "posture1.svg").exists()
+        dataset = trajectory_canonical.from_store(exp, runs)
+        trajectory_report.write(exp, dataset, out)
+    text = (out / "index.md").read_text()
+    assert (out / "posture1.png").exists() and (out / "posture1.svg").exists() and (out / "timings.md").exists()
     assert "| DBO | 2 |" in text and "| IPOPT-NMPC | 1 |" in text and "NotRegisteredYet" in text
+    assert "solve median ms" not in text and "solve median ms" in (out / "timings.md").read_text()
+    trajectory_canonical.write(dataset, tmp_path / "canonical")
+    back = trajectory_canonical.read(tmp_path / "canonical")
+    assert trajectory_report.markdown(exp, back) == text  # the canonical data rebuild the same report
+    assert back.runs.drop(columns="summary").equals(dataset.runs.drop(columns="summary"))
+    assert pd.DataFrame(list(back.runs["summary"])).equals(pd.DataFrame(list(dataset.runs["summary"])))  # NaN-aware
+    for i, series in dataset.series.items():
+        assert all(np.array_equal(series[k], back.series[i][k]) for k in series)
 
 
 def test_paper_trajectory_experiment_loads():

@@ -210,12 +210,12 @@ def write(dataset: Dataset, path: Path) -> list[Path]:
     files = [path / "meta.json", path / "runs.csv", path / "traces.parquet", path / "runtimes.parquet"]
     files[0].write_text(json.dumps(dataset.meta, indent=1, sort_keys=True) + "\n")
     dataset.runs.to_csv(files[1], index_label="run", lineterminator="\n")
-    _parquet(pa.Table.from_pandas(dataset.traces, preserve_index=False), files[2])
-    _parquet(pa.Table.from_pandas(dataset.runtimes, preserve_index=True), files[3])
+    parquet(pa.Table.from_pandas(dataset.traces, preserve_index=False), files[2])
+    parquet(pa.Table.from_pandas(dataset.runtimes, preserve_index=True), files[3])
     return files
 
 
-def _parquet(table, path: Path) -> None:
+def parquet(table, path: Path) -> None:
     """Parquet as small as it gets without loss: zstd, floats split by byte, integers delta-coded."""
     encodings = {name: ("BYTE_STREAM_SPLIT" if pa.types.is_floating(field.type) else "DELTA_BINARY_PACKED")
                  for name, field in zip(table.column_names, table.schema)}
@@ -233,8 +233,8 @@ def read(path: Path) -> Dataset:
         raise CanonicalError(f"{path} holds canonical data of format {meta.get('format')!r}; this beetlebench reads {FORMAT!r}")
     runs = pd.read_csv(path / "runs.csv", index_col="run", dtype=RUN_COLUMNS, keep_default_na=False, na_values={"best_f": [""], "evals_used": [""], "wall_s": [""], "nonfinite": [""]})
     runs.index = runs.index.astype("int64")
-    traces = pd.read_parquet(path / "traces.parquet").astype(TRACE_COLUMNS)
-    runtimes = pd.read_parquet(path / "runtimes.parquet")
+    traces = pd.readparquet(path / "traces.parquet").astype(TRACE_COLUMNS)
+    runtimes = pd.readparquet(path / "runtimes.parquet")
     return Dataset(meta, runs, traces, runtimes)
 
 
@@ -244,29 +244,35 @@ def read(path: Path) -> Dataset:
 SOURCES = ("auto", "store", "canonical")
 
 
-def load(exp: Experiment, store_path: Path, *, source: str = "auto", root: Path = DEFAULT_ROOT,
-         seeds: bool = False) -> tuple[Dataset, str]:
-    """``(dataset, where it came from)`` of ``exp``: the store's runs if it has any (or with
-    ``source="store"``), else the canonical data in ``root/NAME`` (``source="canonical"``: always).
-
-    ``seeds``: ``exp`` names other seeds than its file, so the canonical data are narrowed to them.
-    """
+def choose(name: str, store_path: Path, from_store, read_folder, *, source: str = "auto",
+           root: Path = DEFAULT_ROOT):
+    """``(dataset, where it came from)`` of experiment ``name``: ``from_store(store)`` if the store has
+    runs of it (or with ``source="store"``), else ``read_folder(root/NAME)``, its canonical data
+    (``source="canonical"``: always). Shared by benchmark and trajectory datasets (``.runs`` each)."""
     if source not in SOURCES:
         raise ValueError(f"source must be one of {', '.join(SOURCES)}, got {source!r}")
     store_path = Path(store_path)
     if source != "canonical" and store_path.exists():
         with Store(store_path) as store:
-            dataset = from_store(exp, store)
+            dataset = from_store(store)
         if len(dataset.runs) or source == "store":
             return dataset, f"store {store_path}"
     elif source == "store":
-        raise StoreError(f"no store at {store_path}; run an experiment first or pass --store")
-    path = folder(exp.name, root)
+        raise StoreError(f"no store at {store_path}; run the experiment first or pass --store")
+    path = folder(name, root)
     try:
-        dataset = read(path)
+        return read_folder(path), f"canonical data {path}"
     except CanonicalError as exc:
-        where = f"{store_path} has no runs of {exp.name}" if store_path.exists() else f"no store at {store_path}"
+        where = f"{store_path} has no runs of {name}" if store_path.exists() else f"no store at {store_path}"
         raise CanonicalError(f"{where}, and {exc}; run the experiment first or pass --store") from None
-    if seeds:
+
+
+def load(exp: Experiment, store_path: Path, *, source: str = "auto", root: Path = DEFAULT_ROOT,
+         seeds: bool = False) -> tuple[Dataset, str]:
+    """:func:`choose` for a benchmark experiment; ``seeds``: ``exp`` names other seeds than its file, so
+    the canonical data are narrowed to them."""
+    dataset, origin = choose(exp.name, store_path, lambda store: from_store(exp, store), read, source=source,
+                             root=root)
+    if seeds and origin.startswith("canonical"):
         dataset = dataset.select_seeds(exp.seeds)
-    return dataset, f"canonical data {path}"
+    return dataset, origin

@@ -51,6 +51,7 @@ class Report:
     title: str
     blocks: list
     latex: dict[str, str]  # file name -> LaTeX text
+    timings: list = dataclasses.field(default_factory=list)  # blocks of timings.md: what changes run to run
 
 
 def markdown(report: Report) -> str:
@@ -136,11 +137,14 @@ def to_html(report: Report) -> str:
 
 
 def write(report: Report, folder: Path) -> list[Path]:
-    """index.md, index.html, the figures (PNG and SVG) and the LaTeX tables into ``folder``."""
+    """index.md, index.html, timings.md, the figures (PNG and SVG) and the LaTeX tables into ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
     written = [folder / "index.md", folder / "index.html"]
     written[0].write_text(markdown(report))
     written[1].write_text(to_html(report))
+    if report.timings:
+        written.append(folder / "timings.md")
+        written[-1].write_text(markdown(Report(f"{report.title}: timings", report.timings, {})))
     for name, text in report.latex.items():
         (folder / name).write_text(text)
         written.append(folder / name)

@@ -39,7 +39,7 @@ def document(analysis: Analysis, *, against: Analysis | None = None, command: st
     blocks += _details(analysis) + _reproducibility(analysis, command)
     latex = {"paper-table.tex": tables.latex(_paper_form(analysis), f"{ds.name}: statistics of the best value found",
                                              f"tab:{ds.name}")}
-    return Report(ds.name, blocks, latex)
+    return Report(ds.name, blocks, latex, timings(analysis))
 
 
 def _setup(ds: Dataset) -> str:
@@ -186,7 +186,8 @@ def _convergence(a: Analysis) -> list:
                f"evaluations per iteration (median evaluations per run in the legend). {common}",
                lambda: figures.convergence(a.curves, ds.functions, algs, _optima(ds), axis="evaluations",
                                            evals_used=a.evals_median)),
-        Text("Evaluations and wall time per run, over all functions:"),
+        Text("Evaluations per run, over all functions (the wall times, which change from machine to machine and "
+             "run to run, are in [timings.md](timings.md)):"),
         Table(tables.evaluations(ds.runs, algs)),
     ]
 
@@ -272,7 +273,6 @@ def _reproducibility(a: Analysis, command: str) -> list:
         index=pd.Index([x["label"] for x in ds.meta["algorithms"]], name="algorithm"),
         columns=["registered as", "implementation", "code version", "parameters"])
     recorded = pd.DataFrame([json.loads(v) for v in ds.meta["versions"]]) if ds.meta["versions"] else pd.DataFrame()
-    machine = ds.meta["machine"]
     blocks = [
         Heading("Reproducibility"),
         Text(f"Experiment {e['name']!r}; seeds {tables.seed_range(e['seeds'])}; population {e['pop_size']}; "
@@ -281,14 +281,26 @@ def _reproducibility(a: Analysis, command: str) -> list:
         Table(algorithms),
         Text("Package versions the runs recorded:"),
         Table(recorded.rename_axis("record").astype(str)) if len(recorded) else Text("none recorded"),
-        Text(f"Machine the data were taken on: {machine['platform']}; {machine['cpu']}; {machine['cpus']} CPUs. "
-             f"Total run time {ds.ok()['wall_s'].sum():,.1f} s (wall time per run is in the evaluations table)."),
+        Text("The machine the data were taken on and the run times: [timings.md](timings.md). The numbers do not "
+             "depend on them: the numerics profile each run recorded (above) is part of its key."),
         Text("Report built with: " + ", ".join(f"{p} {v}" for p, v in _report_versions().items()) + "."),
     ]
     if command:
         blocks.append(Text(f"Rebuild this report: {command}"))
     blocks += [Text("The experiment file:"), Code(e["source"].strip(), "toml")]
     return blocks
+
+
+def timings(a: Analysis) -> list:
+    """What the run of the data measured, kept apart from the report: it changes with every run."""
+    ds = a.dataset
+    machine = ds.meta["machine"]
+    return [Text("The wall times of the runs behind the report: they change from machine to machine and run to run, "
+                 "so they are kept out of index.md (whose content is the same bits on any machine of the numerics "
+                 "profile)."),
+            Text(f"Machine: {machine['platform']}; {machine['cpu']}; {machine['cpus']} CPUs. "
+                 f"Total run time {ds.ok()['wall_s'].sum():,.1f} s."),
+            Table(tables.wall_times(ds.runs, a.algorithms))]
 
 
 def _report_versions() -> dict[str, str]:

@@ -136,20 +136,24 @@ def expected_runtimes(erts: dict, successes: dict, runs: dict, ladder, chosen, f
     return pd.DataFrame([r[1] for r in rows], index=index, columns=list(algorithms))
 
 
-def evaluations(runs: pd.DataFrame, algorithms) -> pd.DataFrame:
-    """Evaluations and wall time per run of each algorithm (columns) over all its functions."""
+def _per_algorithm(runs: pd.DataFrame, algorithms, rows: list[str], cells) -> pd.DataFrame:
+    """``cells(finished runs of one algorithm)`` as one column per algorithm, rows ``rows``."""
     ok = runs[runs["status"] == "ok"].groupby("algorithm", sort=False)
-    rows = ["evals min", "evals median", "evals max", "runs", "wall ms/run (median)", "wall s (total)"]
-    columns = {}
-    for alg in algorithms:
-        if alg not in ok.groups:
-            columns[alg] = [MISSING] * len(rows)
-            continue
-        group = ok.get_group(alg)
-        used = group["evals_used"]
-        columns[alg] = [fmt_count(used.min()), fmt_count(used.median()), fmt_count(used.max()), str(len(group)),
-                        f"{group['wall_s'].median() * 1e3:.1f}", f"{group['wall_s'].sum():.1f}"]
+    columns = {alg: cells(ok.get_group(alg)) if alg in ok.groups else [MISSING] * len(rows) for alg in algorithms}
     return pd.DataFrame(columns, index=pd.Index(rows, name="per run"))
+
+
+def evaluations(runs: pd.DataFrame, algorithms) -> pd.DataFrame:
+    """Evaluations per run of each algorithm (columns) over all its functions."""
+    return _per_algorithm(runs, algorithms, ["evals min", "evals median", "evals max", "runs"],
+                          lambda g: [fmt_count(g["evals_used"].min()), fmt_count(g["evals_used"].median()),
+                                     fmt_count(g["evals_used"].max()), str(len(g))])
+
+
+def wall_times(runs: pd.DataFrame, algorithms) -> pd.DataFrame:
+    """Wall time per run of each algorithm (columns) over all its functions: a machine's, not the data's."""
+    return _per_algorithm(runs, algorithms, ["wall ms/run (median)", "wall s (total)"],
+                          lambda g: [f"{g['wall_s'].median() * 1e3:.1f}", f"{g['wall_s'].sum():.1f}"])
 
 
 DETAIL_COLUMNS = ["runs", "failed", "mean", "std", "median", "best", "evals", "paper mean", "paper std",

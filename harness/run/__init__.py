@@ -5,12 +5,19 @@ box), the per-run random streams and their compiled normal fill, the batched loo
 experiments as data (TOML; the built-in ones are in ``experiments/``), run keys, planning and
 execution over executors (in process, local processes, Dask) and the SQLite results store.
 
+It also owns the numerics profile (:mod:`harness.run.numerics`), applied here before anything of
+the harness imports NumPy.
+
 May import: :mod:`problems`, :mod:`optimizers`. Never :mod:`harness.report`,
 :mod:`harness.trajectory`, :mod:`harness.bench` or :mod:`harness.cli`.
 """
 
-from harness.run.context import Context, ObjectiveError
-from harness.run.loop import BudgetError, OptimizerFailure, Result, minimize
-from harness.run.streams import Streams
+from harness.run import numerics
+
+numerics.apply()  # before NumPy is imported: its dispatch is fixed at import
+
+from harness.run.context import Context, ObjectiveError  # noqa: E402
+from harness.run.loop import BudgetError, OptimizerFailure, Result, minimize  # noqa: E402
+from harness.run.streams import Streams  # noqa: E402
 
 __all__ = ["BudgetError", "Context", "ObjectiveError", "OptimizerFailure", "Result", "Streams", "minimize"]

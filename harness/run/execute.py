@@ -17,7 +17,7 @@ import time
 import traceback
 from importlib import metadata
 
-from harness.run import executors
+from harness.run import executors, numerics
 from harness.run.experiment import AlgorithmSpec, Experiment, ProblemSpec, run_key, run_spec
 from harness.run.loop import minimize
 
@@ -95,8 +95,9 @@ def all_keys(exp: Experiment) -> list[str]:
 
 @functools.lru_cache(maxsize=4)
 def versions(*extra: str) -> dict[str, str]:
-    """Versions of what decides the numbers (and of the ``extra`` packages), recorded with every run."""
-    out = {"python": platform.python_version(), "machine": platform.machine()}
+    """Versions of what decides the numbers (and of the ``extra`` packages), recorded with every run,
+    with the numerics profile (:func:`harness.run.numerics.fingerprint`) the store checks."""
+    out = {"python": platform.python_version(), "machine": platform.machine(), "numerics": numerics.fingerprint()}
     for package in ("beetlebench", "numpy", "scipy", *extra):
         try:
             out[package] = metadata.version(package)

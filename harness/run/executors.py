@@ -15,15 +15,18 @@ import multiprocessing
 import os
 from collections.abc import Callable, Iterable, Iterator
 
+from harness.run import numerics
+
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "VECLIB_MAXIMUM_THREADS",
                     "NUMEXPR_NUM_THREADS")
 
 
-#: What Dask's nanny puts in a worker's environment: one BLAS thread, and *not* Dask's default
-#: ``MALLOC_TRIM_THRESHOLD_=65536``, which switches off glibc's adaptive mmap threshold so that every
-#: NumPy temporary above 128 KiB is mmapped and unmapped again (measured: 17 s of system time in a 30 s
+#: What Dask's nanny puts in a worker's environment: one BLAS thread, the numerics profile, and *not*
+#: Dask's default ``MALLOC_TRIM_THRESHOLD_=65536``, which switches off glibc's adaptive mmap threshold
+#: so that every NumPy temporary above 128 KiB is mmapped and unmapped again (measured: 17 s of system time in a 30 s
 #: run, 1.6x the local pool's wall time).
-WORKER_ENVIRONMENT = {name: 1 for name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
+WORKER_ENVIRONMENT = {**{name: 1 for name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")},
+                      **{name: os.environ.get(name, value) for name, value in numerics.ENVIRONMENT.items()}}
 
 
 def pin_threads() -> None:
@@ -74,6 +77,8 @@ class DaskCluster:
     starts a ``LocalCluster`` of that many single-threaded worker processes.
     A task whose worker dies is rescheduled by Dask (up to its ``allowed-failures``)
     and retried ``retries`` times more if it raises outside the harness's own handling.
+    Before anything is submitted, every connected worker's numerics profile must be this
+    process's (:func:`check_workers`): start remote workers with :data:`numerics.ENVIRONMENT`.
     """
 
     def __init__(self, address: str | None = None, local_workers: int | None = None, retries: int = 2):
@@ -103,6 +108,11 @@ class DaskCluster:
                 self.client = distributed.Client(self.address, timeout="10s")
             except OSError as exc:
                 raise ConnectionError(f"cannot reach the Dask scheduler at {self.address}: {exc}") from None
+        try:
+            check_workers(self.client.run(numerics.fingerprint))
+        except BaseException:
+            self.__exit__(None, None, None)
+            raise
         return self
 
     def __exit__(self, *exc):
@@ -120,6 +130,14 @@ class DaskCluster:
                 yield owner[future.key], _outcome(future)
         finally:
             self.client.cancel(futures)
+
+
+def check_workers(fingerprints: dict) -> None:
+    """Refuse a cluster whose workers (``{address: fingerprint}``) compute under other numerics than
+    this process, which keys the runs: their numbers would be stored under keys that are not theirs."""
+    ours = numerics.fingerprint()
+    for address, theirs in sorted(fingerprints.items()):
+        numerics.check_same(theirs, ours, f"Dask worker {address} runs", "this process")
 
 
 def _outcome(future):

@@ -37,6 +37,7 @@ from pathlib import Path
 
 import optimizers
 import problems
+from harness.run import numerics
 from harness.run.loop import check_seeds, schedule
 
 
@@ -283,7 +284,8 @@ def shard(seeds: tuple[int, ...], i: int, n: int) -> tuple[int, ...]:
 
 
 def run_spec(algorithm: AlgorithmSpec, problem: ProblemSpec, exp: Experiment, seed: int) -> dict:
-    """The identity of one run: everything that decides its numbers, and nothing else."""
+    """The identity of one run: everything that decides its numbers, and nothing else (the numerics
+    profile of this process included: :func:`harness.run.numerics.fingerprint`)."""
     opt = algorithm.build()
     prob = problem.build()
     return {
@@ -295,6 +297,7 @@ def run_spec(algorithm: AlgorithmSpec, problem: ProblemSpec, exp: Experiment, se
         "max_evals": exp.max_evals,
         "pop_size": exp.pop_size,
         "seed": int(seed),
+        "numerics": numerics.fingerprint(),
     }
 
 

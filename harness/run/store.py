@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from harness.run.numerics import NumericsError, check_same
+
 SCHEMA_VERSION = "beetlebench-store-1"
 DEFAULT_PATH = Path("results") / "runs.sqlite"
 
@@ -135,12 +137,40 @@ class Store:
     def __exit__(self, *exc):
         self.close()
 
+    # -- the numerics of its runs (harness.run.numerics) ----------------------
+
+    @property
+    def numerics(self) -> str | None:
+        """The numerics profile every run of this store was made under (None before the first)."""
+        row = self._db.execute("SELECT value FROM meta WHERE name='numerics'").fetchone()
+        return row and row[0]
+
+    def admit(self, records: list[dict]) -> None:
+        """Refuse ``records`` made under other numerics than this store's runs (:class:`NumericsError`);
+        the first records admitted set the store's."""
+        found = sorted({str((rec.get("versions") or {}).get("numerics")) for rec in records})
+        if found == ["None"]:
+            raise NumericsError("these runs carry no numerics profile (versions['numerics']); records come from "
+                                "harness.run.execute, which records it")
+        if len(found) > 1:
+            raise NumericsError(f"one batch of runs holds several numerics profiles: {'; '.join(found)}")
+        ours = self.numerics
+        if ours is None:
+            self._set_numerics(found[0])
+        else:
+            check_same(found[0], ours, "these runs were made", f"the runs of {self.path}")
+
+    def _set_numerics(self, fingerprint: str) -> None:
+        with self._db:
+            self._db.execute("INSERT OR IGNORE INTO meta (name, value) VALUES ('numerics', ?)", (fingerprint,))
+
     # -- writing ---------------------------------------------------------------
 
     def put(self, records: list[dict]) -> None:
-        """Commit a batch of run records atomically (all or nothing)."""
+        """Commit a batch of run records atomically (all or nothing), if their numerics are the store's."""
         if not records:
             return
+        self.admit(records)
         self.replace_rows("runs", COLUMNS, [tuple(_encode(name, rec.get(name)) for name in COLUMNS) for rec in records])
 
     def merge(self, sources) -> dict[str, int]:
@@ -152,10 +182,19 @@ class Store:
         written.
         """
         incoming: dict[str, tuple] = {}
+        profile = self.numerics
         for source in sources:
             if Path(source).resolve() == self.path.resolve():
                 raise StoreError(f"cannot merge {source} into itself")
             with Store(source) as other:
+                theirs = other.numerics
+                if theirs is None and len(other):
+                    raise NumericsError(f"{source} holds runs without a numerics profile (made before profiles were "
+                                        "recorded); run them again rather than merge them")
+                if theirs is not None:
+                    if profile is not None:
+                        check_same(theirs, profile, f"the runs of {source} were made", "the others")
+                    profile = theirs
                 for row in other._db.execute(f"SELECT {', '.join(COLUMNS)} FROM runs"):
                     incoming.setdefault(row[0], row)
                     _check_same(row, incoming[row[0]], f"{source} and an earlier source")
@@ -177,6 +216,8 @@ class Store:
                 kept += 1
                 continue
             rows.append(row)
+        if profile is not None and self.numerics is None:
+            self._set_numerics(profile)
         self.replace_rows("runs", COLUMNS, rows)
         return {"added": added, "replaced": replaced, "kept": kept}
 

@@ -44,7 +44,7 @@ from pathlib import Path
 
 import optimizers
 import optimizers.exact  # noqa: F401  (registers the exact solvers)
-from harness.run import experiment
+from harness.run import experiment, numerics
 from harness.run.experiment import ExperimentError, run_key, seeds_from_toml
 from harness.run.loop import check_seeds
 from harness.trajectory.loop import WARM_STARTS
@@ -307,7 +307,7 @@ def run_spec(controller: ControllerSpec, scenario: ScenarioSpec, settings: LoopS
         "params": opt.params(), "scenario": scenario_spec(scenario.build()), "duration": float(settings.duration),
         "horizon": settings.horizon, "model": settings.model, "model_params": settings.model_params,
         "cost": dataclasses.asdict(settings.cost_instance()), "reference": _identity(settings.reference),
-        "segment_samples": settings.segment_samples, "seed": int(seed),
+        "segment_samples": settings.segment_samples, "seed": int(seed), "numerics": numerics.fingerprint(),
     }
     if type(opt).kind != "exact":
         spec.update(iterations=settings.iterations, pop_size=settings.pop_size)

@@ -13,8 +13,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from harness.report import figures
+from harness.trajectory.canonical import Dataset
 from harness.trajectory.experiment import TrajectoryExperiment, all_runs
-from harness.trajectory.summary import run_summary
 
 
 def collect(exp: TrajectoryExperiment, store, *, series: bool = False) -> pd.DataFrame:
@@ -66,21 +67,25 @@ TABLE_COLUMNS = (
     ("error_0", "e(0) m", 2), ("error_77", "e(77 s) m", 2), ("error_200", "e(200 s) m", 3),
     ("error_end", "e(end) m", 3), ("reduction_77", "e0/e77", 1), ("reduction_200", "e0/e200", 1),
     ("min_clearance_m", "min clearance m", 0), ("collisions_total", "collisions", None),
-    ("solve_median_ms", "solve median ms", 2), ("solve_p95_ms", "solve p95 ms", 2),
     ("gap_median", "gap median", 3), ("gap_p95", "gap p95", 3), ("objective_ratio", "ΣJ/ΣJ_IPOPT", 3),
-    ("time_ratio", "time/IPOPT", 1), ("reference_success_rate", "IPOPT ok", 3),
-    ("evaluations_median", "evals/step", 0), ("success_rate", "solver success", 3),
+    ("reference_success_rate", "IPOPT ok", 3), ("evaluations_median", "evals/step", 0),
+    ("success_rate", "solver success", 3),
+)
+#: What the run of the data measured (timings.md): it changes from machine to machine and run to run.
+TIMING_COLUMNS = (
+    ("runs", "runs", None), ("solve_median_ms", "solve median ms", 2), ("solve_p95_ms", "solve p95 ms", 2),
+    ("time_ratio", "time/IPOPT", 1),
 )
 
 
-def markdown_table(table: pd.DataFrame, scenario_label: str) -> str:
+def markdown_table(table: pd.DataFrame, scenario_label: str, columns=TABLE_COLUMNS) -> str:
     rows = table[table["scenario_label"] == scenario_label]
     out = io.StringIO()
-    out.write("| controller | " + " | ".join(title for _, title, _ in TABLE_COLUMNS) + " |\n")
-    out.write("|---|" + "---:|" * len(TABLE_COLUMNS) + "\n")
+    out.write("| controller | " + " | ".join(title for _, title, _ in columns) + " |\n")
+    out.write("|---|" + "---:|" * len(columns) + "\n")
     for _, row in rows.iterrows():
         cells = []
-        for name, _, digits in TABLE_COLUMNS:
+        for name, _, digits in columns:
             cells.append(str(int(row[name])) if digits is None else _cell(row, name, digits))
         out.write(f"| {row['label']} | " + " | ".join(cells) + " |\n")
     return out.getvalue()
@@ -138,8 +143,8 @@ def _posture(ax, scenario, runs, colours):
     ax.set_title(f"(a) overall posture (target at y = {scenario.target.start[1] / 1000:g} km, north)")
 
 
-def scenario_figure(scenario, runs: list[tuple[str, list[dict]]], path_stem) -> list[str]:
-    """Figs. 10-13's four panels for one scenario; writes ``path_stem``.png and .svg."""
+def scenario_figure(scenario, runs: list[tuple[str, list[dict]]], folder: Path, stem: str) -> list[Path]:
+    """Figs. 10-13's four panels for one scenario; writes ``folder/stem``.png and .svg."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -181,10 +186,7 @@ def scenario_figure(scenario, runs: list[tuple[str, list[dict]]], path_stem) -> 
     ax_error.legend(fontsize=8)
     fig.suptitle(scenario.title)
     fig.tight_layout()
-    written = []
-    for suffix in (".png", ".svg"):
-        fig.savefig(f"{path_stem}{suffix}", dpi=100)
-        written.append(f"{path_stem}{suffix}")
+    written = figures.save(fig, folder, stem)
     plt.close(fig)
     return written
 
@@ -220,7 +222,7 @@ NOTES = """
   posture 4 (the metaheuristics, SCP) must leave the line to pass them, one that turns south (IPOPT)
   never meets them.
 - Time per step of a metaheuristic: the lockstep batch's wall time divided by its seeds. The times in
-  these tables were taken during the experiment (two worker processes on a shared two-core machine);
+  timings.md were taken during the experiment (two worker processes on a shared two-core machine);
   compare them within a table, and see `tests/benchmarks/test_speed_trajectory.py` for isolated ones.
 - Optimality gap: J − J_IPOPT per step, both scored with the exact cost, on the very state the
   controller visited; IPOPT's value there is the better of its own warm-started solve (what IPOPT-NMPC
@@ -257,11 +259,18 @@ WARM_START_TEXT = {
 }
 
 
-def markdown(exp: TrajectoryExperiment, store, out_dir) -> str:
-    """The report of ``exp``: per scenario the four-panel figure and the table; writes the figures."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    runs = collect(exp, store, series=True)
+def _groups(exp: TrajectoryExperiment, dataset: Dataset, label: str) -> list[tuple[str, list[dict]]]:
+    """The figure series of scenario ``label``'s finished runs, per controller (in the experiment's order)."""
+    ok = dataset.ok()
+    here = ok[ok["scenario_label"] == label]
+    groups = [(c.label, [dataset.series[i] for i in here.index[here["label"] == c.label]]) for c in exp.controllers]
+    return [(name, g) for name, g in groups if g]
+
+
+def markdown(exp: TrajectoryExperiment, dataset: Dataset) -> str:
+    """The report of ``exp`` from ``dataset``: per scenario its figure (:func:`write` draws them) and the
+    table of metrics."""
+    runs = dataset.runs
     text = io.StringIO()
     s = exp.settings
     text.write(f"# {exp.name}\n\n{exp.description}\n\n")
@@ -274,34 +283,47 @@ def markdown(exp: TrajectoryExperiment, store, out_dir) -> str:
     if runs.empty:
         text.write("\nNo stored runs yet: run `beetlebench run` with the same options first.\n")
         return text.getvalue()
-    scenarios = {sc.label: sc.build() for sc in exp.scenarios}
-    ok = runs["status"] == "ok"
-    runs.loc[ok, "summary"] = pd.Series([run_summary(series, scenarios[label]) for series, label in
-                                         zip(runs.loc[ok, "series"], runs.loc[ok, "scenario_label"])],
-                                        index=runs.index[ok], dtype=object)  # the metrics of this code
     table = summary_table(runs)
     text.write("\nMedians over seeds, [min, max] where seeds differ. form: |δ| within 2° of 0 or 180°; "
                "δ→opt: within 2° of the posture's optimum; gap: J − J_IPOPT per step on the same state "
-               "(cost units: metres of summed error, plus penalty).\n")
+               "(cost units: metres of summed error, plus penalty). Solve times: [timings.md](timings.md).\n")
     text.write("\n## The issue's numbers\n\n" + checks(table))
     for sc in exp.scenarios:
         scenario = sc.build()
-        here = runs[(runs["scenario_label"] == sc.label) & (runs["status"] == "ok")]
-        groups = [(c.label, list(here[here["label"] == c.label]["series"])) for c in exp.controllers]
-        groups = [(label, g) for label, g in groups if g]
         text.write(f"\n## {scenario.title}\n\nPaper: {scenario.paper}.\n\n")
-        if groups:
-            stem = out_dir / sc.label
-            scenario_figure(scenario, groups, stem)
+        if _groups(exp, dataset, sc.label):
             text.write(f"![{sc.label}]({sc.label}.png) ([svg]({sc.label}.svg))\n\n")
         text.write(markdown_table(table, sc.label))
     text.write(NOTES)
     return text.getvalue()
 
 
-def write(exp: TrajectoryExperiment, store, out_dir) -> Path:
-    """:func:`markdown` written to ``out_dir/index.md`` beside its figures; returns that path."""
-    path = Path(out_dir) / "index.md"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(markdown(exp, store, out_dir))
-    return path
+def timings(exp: TrajectoryExperiment, dataset: Dataset) -> str:
+    """What the run of the data measured: solve times per step, which change from run to run."""
+    table = summary_table(dataset.runs)
+    m = dataset.meta["machine"]
+    text = io.StringIO()
+    text.write(f"# {exp.name}: timings\n\nSolve times per step (medians over seeds, [min, max] where seeds differ): "
+               "they change from machine to machine and run to run, so they are kept out of index.md. Time per "
+               "step of a metaheuristic: its lockstep batch's wall time divided by its seeds; time/IPOPT: its "
+               "median over IPOPT's on the same states.\n\n")
+    text.write(f"Machine: {m['platform']}; {m['cpu']}; {m['cpus']} CPUs.\n")
+    for sc in exp.scenarios:
+        if len(table) and (table["scenario_label"] == sc.label).any():
+            text.write(f"\n## {sc.label}\n\n" + markdown_table(table, sc.label, TIMING_COLUMNS))
+    return text.getvalue()
+
+
+def write(exp: TrajectoryExperiment, dataset: Dataset, out_dir) -> list[Path]:
+    """``index.md`` (:func:`markdown`), ``timings.md`` (:func:`timings`) and each scenario's figure
+    (PNG and SVG) in ``out_dir``."""
+    out_dir = Path(out_dir)
+    paths = [out_dir / "index.md", out_dir / "timings.md"]
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths[0].write_text(markdown(exp, dataset))
+    paths[1].write_text(timings(exp, dataset))
+    for sc in exp.scenarios:
+        groups = _groups(exp, dataset, sc.label)
+        if groups:
+            paths += scenario_figure(sc.build(), groups, out_dir, sc.label)
+    return paths

@@ -57,6 +57,7 @@ class TrajectoryStore:
         """Commit a batch of run records atomically (all or nothing)."""
         if not records:
             return
+        self.store.admit(records)
         self.store.replace_rows(TABLE, COLUMNS, [tuple(_encode(name, rec.get(name)) for name in COLUMNS)
                                                  for rec in records])
 

@@ -27,6 +27,7 @@ import numpy as np
 
 FORM_DEG = 2.0
 CHECKPOINTS = (77.0, 200.0)
+COUNTS = ("collisions",)  # the integer metrics; the rest are floats
 
 
 def _first_time(mask: np.ndarray, t: np.ndarray) -> float:
