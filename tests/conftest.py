@@ -1,5 +1,7 @@
 """Shared fixtures: running the CLI in a subprocess, and a tiny plugin package installed beside it."""
 
+import harness  # noqa: F401  (first: applies the numerics profile before anything imports NumPy)
+
 import os
 import subprocess
 import sys
@@ -42,12 +44,25 @@ class Flaky(RandomSearch):
         if ctx.dim == 2:
             raise RuntimeError("flaky plugin gives up in 2-D")
         return super().step(ctx, state)
+
+
+@dataclasses.dataclass(frozen=True)
+class Killer(RandomSearch):
+    """Kills its own worker process (SIGKILL) at iteration 3 on two-dimensional problems."""
+
+    def step(self, ctx, state):
+        if ctx.dim == 2 and ctx.t == 3:
+            import os, signal
+
+            os.kill(os.getpid(), signal.SIGKILL)
+        return super().step(ctx, state)
 '''
 
 ENTRY_POINTS = """
 [beetlebench.optimizers]
 RandomSearch = tinyplug:RandomSearch
 Flaky = tinyplug:Flaky
+Killer = tinyplug:Killer
 Ghost = tinyplug_missing_module:Nothing
 """
 

@@ -218,3 +218,38 @@ def test_options_of_the_other_kind_and_unknown_names_are_one_line_errors(tmp_pat
     err = capsys.readouterr().err
     assert text in err and err.count("\n") == 1
     assert not (tmp_path / "none.sqlite").exists()
+
+
+def test_a_task_that_kills_its_worker_costs_only_itself(tmp_path, plugin_site):
+    """Two workers; Killer SIGKILLs its worker on f8 (2-D) while DBO and GWO tasks are in flight beside it:
+    the bystanders are run again and end ok on the first run, the cause is stored as failed and named."""
+    exp = write_experiment(tmp_path / "k.toml", ["DBO", "Killer", "GWO"], ["f8", "f1", "f10"], seeds=range(4),
+                           iterations=30)
+    store = tmp_path / "k.sqlite"
+    proc = run_cli("run", exp, "--store", store, "--workers", "2", "--batch-size", "1", "--no-progress",
+                   cwd=tmp_path, extra_path=plugin_site, check=1)
+    runs = stored(store)
+    assert len(runs) == 36 and "36 runs: 28 ok, 8 failed" in proc.stdout
+    failed = runs[runs["status"] == "failed"]
+    assert set(failed["implementation"]) == {"Killer"} and set(failed["problem"]) == {"f8", "f10"}
+    assert all("killed its worker process (exit code -9" in e for e in failed["error"])
+    assert "Killer on f8: worker failed: WorkerLost: the task killed its worker" in proc.stdout
+    assert "Traceback" not in proc.stderr
+
+
+def test_ctrl_c_stops_quietly_and_keeps_what_was_committed(tmp_path):
+    exp = write_experiment(tmp_path / "long.toml", ["DBO", "GWO"], [f"f{i}" for i in range(1, 16)], seeds=range(8),
+                           iterations=300)
+    store = tmp_path / "c.sqlite"
+    args = [sys.executable, "-m", "harness.cli", "run", str(exp), "--store", str(store), "--workers", "2",
+            "--batch-size", "1", "--no-progress"]
+    proc = subprocess.Popen(args, cwd=tmp_path, env=cli_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and not (store.exists() and len(stored(store)) >= 4):
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted; committed runs are kept" in err and "Traceback" not in err and "KeyboardInterrupt" not in err
+    assert 4 <= len(stored(store)) < 240

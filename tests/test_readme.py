@@ -11,7 +11,8 @@ import pytest
 
 from harness.run import experiment
 
-README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+README_PATH = Path(__file__).resolve().parents[1] / "README.md"
+README = README_PATH.read_text()
 BLOCKS = re.findall(r"^```(\w+)\n(.*?)^```$", README, flags=re.S | re.M)
 PYTHON = [code for language, code in BLOCKS if language == "python"]
 TOML = [code for language, code in BLOCKS if language == "toml"]
@@ -57,3 +58,16 @@ def test_the_experiment_snippet_is_a_valid_experiment():
 def test_the_plugin_snippet_names_an_entry_point():
     data = tomllib.loads(TOML[1])
     assert data["project"]["entry-points"]["beetlebench.optimizers"] == {"MyAlgo": "mypackage:MyAlgo"}
+
+
+def test_the_install_commands_use_the_lock_and_it_pins_what_decides_numbers_and_reports():
+    from importlib import metadata
+
+    from harness.report.sections import REPORT_PACKAGES
+
+    assert README.count("pip install -c constraints.txt -e") == 2
+    lock = dict(line.split("==") for line in (README_PATH.parent / "constraints.txt").read_text().splitlines()
+                if line and not line.startswith("#"))
+    for package in ("numpy", "scipy", "numba", "llvmlite", "casadi", "cvxpy", "clarabel", *REPORT_PACKAGES):
+        assert package in lock, f"{package} is not pinned in constraints.txt"
+        assert metadata.version(package) == lock[package], f"{package} {metadata.version(package)} is not the lock's"

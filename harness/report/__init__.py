@@ -11,8 +11,8 @@ May import: :mod:`harness.run` (the store and the experiment types), :mod:`probl
 
 from harness.report.analysis import DEFAULT_REFERENCE, Analysis, analyse
 from harness.report.canonical import collect
-from harness.report.render import Report, markdown, to_html, write
+from harness.report.render import Report, markdown, timings_page, to_html, write
 from harness.report.sections import document, findings, verdicts
 
 __all__ = ["DEFAULT_REFERENCE", "Analysis", "Report", "analyse", "collect", "document", "findings", "markdown",
-           "to_html", "verdicts", "write"]
+           "timings_page", "to_html", "verdicts", "write"]

@@ -136,6 +136,11 @@ def to_html(report: Report) -> str:
     return "\n".join(out)
 
 
+def timings_page(report: Report) -> Report:
+    """``timings.md``: the blocks of ``report`` that change from run to run, as a page of their own."""
+    return Report(f"{report.title}: timings", report.timings, {})
+
+
 def write(report: Report, folder: Path) -> list[Path]:
     """index.md, index.html, timings.md, the figures (PNG and SVG) and the LaTeX tables into ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
@@ -144,7 +149,7 @@ def write(report: Report, folder: Path) -> list[Path]:
     written[1].write_text(to_html(report))
     if report.timings:
         written.append(folder / "timings.md")
-        written[-1].write_text(markdown(Report(f"{report.title}: timings", report.timings, {})))
+        written[-1].write_text(markdown(timings_page(report)))
     for name, text in report.latex.items():
         (folder / name).write_text(text)
         written.append(folder / name)

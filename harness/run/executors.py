@@ -13,7 +13,10 @@ import concurrent.futures as cf
 import logging
 import multiprocessing
 import os
+import signal
 from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures.process import BrokenProcessPool
+from multiprocessing import connection
 
 from harness.run import numerics
 
@@ -23,8 +26,8 @@ THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"
 
 #: What Dask's nanny puts in a worker's environment: one BLAS thread, the numerics profile, and *not*
 #: Dask's default ``MALLOC_TRIM_THRESHOLD_=65536``, which switches off glibc's adaptive mmap threshold
-#: so that every NumPy temporary above 128 KiB is mmapped and unmapped again (measured: 17 s of system time in a 30 s
-#: run, 1.6x the local pool's wall time).
+#: so that every NumPy temporary above 128 KiB is mmapped and unmapped again (measured: 17 s of system
+#: time in a 30 s run, 1.6x the local pool's wall time).
 WORKER_ENVIRONMENT = {**{name: 1 for name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")},
                       **{name: os.environ.get(name, value) for name, value in numerics.ENVIRONMENT.items()}}
 
@@ -48,26 +51,115 @@ class InProcess:
             yield task, fn(task)
 
 
+class WorkerLost(RuntimeError):
+    """A task's worker process died under it (killed, or crashed in native code): the task is the cause."""
+
+
 class ProcessPool:
-    """A local pool of ``workers`` spawned processes (the default executor)."""
+    """A local pool of ``workers`` spawned processes (the default executor).
+
+    A worker that dies (a plugin that kills its process, a crash in native code) breaks the pool and
+    every task in flight with it. The pool then tells the cause from the bystanders: each task marks
+    itself started in shared memory, so the tasks that had not started are resubmitted to a fresh
+    pool, and each one that had is run again alone in a process of its own, where only the cause
+    dies again (:class:`WorkerLost`, with its exit code); the rest end as they would have. Workers
+    ignore Ctrl-C: the parent stops them, and says so once.
+    """
 
     def __init__(self, workers: int):
         self.workers = workers
+        self._context = multiprocessing.get_context("spawn")
 
     def __enter__(self):
         pin_threads()
-        self._pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=multiprocessing.get_context("spawn"),
-                                            initializer=pin_threads)
+        self._pool = None
         return self
 
     def __exit__(self, *exc):
-        self._pool.shutdown(wait=exc[0] is None, cancel_futures=True)
+        if self._pool is not None:
+            interrupted = exc[0] is not None
+            if interrupted:  # Ctrl-C or an error in the parent: stop the workers, do not wait for them
+                for process in list(getattr(self._pool, "_processes", {}).values()):
+                    process.terminate()
+            self._pool.shutdown(wait=not interrupted, cancel_futures=True)
         return False
 
+    def _fresh_pool(self, started):
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+        self._pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=self._context,
+                                            initializer=_worker_start, initargs=(started,))
+
     def unordered(self, fn: Callable, tasks: Iterable) -> Iterator:
-        futures = {self._pool.submit(fn, task): task for task in tasks}
-        for future in cf.as_completed(futures):
-            yield futures[future], _outcome(future)
+        tasks = list(tasks)
+        started = self._context.RawArray("b", max(len(tasks), 1))  # started[i]: task i began in a worker
+        todo = list(range(len(tasks)))
+        while todo:
+            self._fresh_pool(started)
+            futures = {self._pool.submit(_tracked, fn, i, tasks[i]): i for i in todo}
+            broken = []
+            for future in cf.as_completed(futures):
+                i = futures[future]
+                try:
+                    outcome = future.result()
+                except BrokenProcessPool:
+                    broken.append(i)
+                    continue
+                except Exception as exc:  # noqa: BLE001 - the worker, not the task, failed: recorded as failed
+                    outcome = exc
+                yield tasks[i], outcome
+            suspects = [i for i in broken if started[i]]
+            for i in suspects:  # alone, each: the one that kills its worker again is the cause
+                yield tasks[i], self._alone(fn, tasks[i])
+            todo = [i for i in broken if not started[i]]
+
+    def _alone(self, fn: Callable, task):
+        """``fn(task)`` in a process of its own: its outcome, or :class:`WorkerLost` if the process dies."""
+        receive, send = self._context.Pipe(duplex=False)
+        process = self._context.Process(target=_run_alone, args=(fn, task, send), daemon=True)
+        process.start()
+        send.close()
+        try:
+            connection.wait([receive])  # readable when the outcome arrives or the process is gone (EOF)
+            try:
+                return receive.recv()
+            except EOFError:
+                process.join()
+                return WorkerLost(f"the task killed its worker process (exit code {process.exitcode}; a negative "
+                                  "code is the signal): the other tasks in flight were run again")
+        finally:
+            receive.close()
+            if process.is_alive():
+                process.terminate()
+            process.join()
+
+
+_STARTED = None  # a worker's view of the pool's started flags
+
+
+def _worker_start(started) -> None:
+    """A pool worker's initializer: one BLAS thread, Ctrl-C left to the parent, the started flags."""
+    global _STARTED
+    pin_threads()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _STARTED = started
+
+
+def _tracked(fn: Callable, i: int, task):
+    """``fn(task)``, first marking task ``i`` started (shared memory: it survives the worker)."""
+    _STARTED[i] = 1
+    return fn(task)
+
+
+def _run_alone(fn: Callable, task, send) -> None:
+    pin_threads()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        outcome = fn(task)
+    except Exception as exc:  # noqa: BLE001 - sent back as the outcome, as the pool would
+        outcome = exc
+    send.send(outcome)
+    send.close()
 
 
 class DaskCluster:
