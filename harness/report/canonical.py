@@ -233,8 +233,8 @@ def read(path: Path) -> Dataset:
         raise CanonicalError(f"{path} holds canonical data of format {meta.get('format')!r}; this beetlebench reads {FORMAT!r}")
     runs = pd.read_csv(path / "runs.csv", index_col="run", dtype=RUN_COLUMNS, keep_default_na=False, na_values={"best_f": [""], "evals_used": [""], "wall_s": [""], "nonfinite": [""]})
     runs.index = runs.index.astype("int64")
-    traces = pd.readparquet(path / "traces.parquet").astype(TRACE_COLUMNS)
-    runtimes = pd.readparquet(path / "runtimes.parquet")
+    traces = pd.read_parquet(path / "traces.parquet").astype(TRACE_COLUMNS)
+    runtimes = pd.read_parquet(path / "runtimes.parquet")
     return Dataset(meta, runs, traces, runtimes)
 
 
