@@ -73,6 +73,15 @@ def _legend(fig: Figure, colours: dict, labels: dict | None = None) -> None:
                frameon=False, fontsize="small")
 
 
+def _label(ax, title: str, xlabel: str, ylabel: str) -> None:
+    """A function panel's title, axis labels, ticks and grid, the same in every figure."""
+    ax.set_title(title, fontsize="medium")
+    ax.set_xlabel(xlabel, fontsize="small")
+    ax.set_ylabel(ylabel, fontsize="small")
+    ax.tick_params(labelsize="x-small")
+    ax.grid(True, alpha=0.3, linewidth=0.5)
+
+
 def _distance_axis(ax, values: list[np.ndarray], known_optimum: bool) -> float | None:
     """Put ``ax`` on a log scale when the positive values span decades; return the floor that zeros are drawn at."""
     pooled = np.concatenate([v[np.isfinite(v)].ravel() for v in values]) if values else np.array([])
@@ -113,11 +122,7 @@ def convergence(curves: dict, functions, algorithms, optima: dict, *, axis: str 
                 q1, median, q3 = (np.maximum(q, floor) for q in (q1, median, q3))
             ax.fill_between(x, q1, q3, color=colour, alpha=0.18, linewidth=0, step=None)
             ax.plot(x, median, color=colour, linewidth=1.2, marker=marker, markersize=3, markevery=max(1, len(x) // 6))
-        ax.set_title(fn, fontsize="medium")
-        ax.set_xlabel(axis, fontsize="small")
-        ax.set_ylabel("best-so-far" + (" − f*" if optimum is not None else ""), fontsize="small")
-        ax.tick_params(labelsize="x-small")
-        ax.grid(True, alpha=0.3, linewidth=0.5)
+        _label(ax, fn, axis, "best-so-far" + (" − f*" if optimum is not None else ""))
     labels = {a: f"{a} ({evals_used[a]:,.0f} evals)" for a in algorithms if evals_used and a in evals_used}
     _legend(fig, colours, labels)
     return fig
@@ -204,11 +209,7 @@ def runtime_ecdf(runtimes: dict, evals_used: dict, functions, algorithms) -> Fig
             ax.plot(x[-1:], y[-1:], marker="x", color=colour, markersize=5)
         ax.set_xscale("log")
         ax.set_ylim(-0.02, 1.02)
-        ax.set_title(fn, fontsize="medium")
-        ax.set_xlabel("evaluations", fontsize="small")
-        ax.set_ylabel("fraction of (run, target)", fontsize="small")
-        ax.tick_params(labelsize="x-small")
-        ax.grid(True, alpha=0.3, linewidth=0.5)
+        _label(ax, fn, "evaluations", "fraction of (run, target)")
     _legend(fig, colours)
     return fig
 
@@ -237,10 +238,6 @@ def expected_runtimes(erts: dict, ladder, functions, algorithms) -> Figure:
             ax.text(0.5, 0.5, "no run reached\nany target", transform=ax.transAxes, ha="center", va="center")
             ax.set_xticks([])
             ax.set_yticks([])
-        ax.set_title(fn, fontsize="medium")
-        ax.set_xlabel("target Δ = f − f*", fontsize="small")
-        ax.set_ylabel("ERT (evaluations)", fontsize="small")
-        ax.tick_params(labelsize="x-small")
-        ax.grid(True, alpha=0.3, linewidth=0.5)
+        _label(ax, fn, "target Δ = f − f*", "ERT (evaluations)")
     _legend(fig, colours)
     return fig
