@@ -25,12 +25,16 @@ def test_quick_bench_writes_the_report(tmp_path, capsys):
     printed = capsys.readouterr()
     text = (out / "index.md").read_text()
     assert printed.out == text
-    for heading in ("# Performance", "## Machine", "## Against mealpy", "## Scaling with seeds, population and dimension",
+    for heading in ("# Performance", "## Machine", "## Costs on this machine", "## Against mealpy", "## Scaling with seeds, population and dimension",
                     "## Overhead beyond the objective"):
         assert heading in text
     assert "Quick mode" in text and "NumPy" in text
     data = json.loads((out / "bench.json").read_text())
     assert data["quick"] and data["machine"]["versions"]["numpy"] == np.__version__
+    costs = data["costs"]["ns_per_number"]
+    assert set(costs) >= {"exp", "log", "sin", "cos", "tan", "pow", "add"} and all(v > 0 for v in costs.values())
+    assert data["costs"]["hho_sweep_ms"] > 0 and "docs/performance-notes.md" in text
+    assert "2.7 ns per uniform" not in text  # another machine's figures stay in the notes, not in this report
     if bench.mealpy_available():
         rows = data["mealpy"]["rows"]
         assert {(r["algorithm"], r["function"]) for r in rows} == {(a, f) for a in bench.QUICK.algorithms

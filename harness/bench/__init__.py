@@ -1,8 +1,11 @@
 """How fast beetlebench is, measured in one process: against mealpy, as sizes grow, beyond the objective.
 
-``beetlebench bench`` runs three measurements and ``--report`` writes them into
+``beetlebench bench`` runs four measurements and ``--report`` writes them into
 ``reports/performance/`` (``index.md``, ``bench.json`` and a scaling plot):
 
+0. **The named costs** (:func:`costs`): per number, this machine's uniforms, normals, a streaming
+   pass, an add and the libm transcendentals, and HHO's sweep per iteration; the prose that explains
+   the other parts by them is ``docs/performance-notes.md``, which names the machine of its figures.
 1. **Against mealpy** (:func:`versus_mealpy`). For PSO, FOA, GWO, WOA, HHO and SSA on
    f1, f5 and f12 at the paper's protocol (pop 30, 500 iterations): our time per run,
    amortised over one batch of 100 seeds, against one run of mealpy 3.0.2's
@@ -24,15 +27,15 @@
 Timings are wall clock (``perf_counter``) with CPU time (``process_time``) beside
 them: on a shared machine the CPU time is the steadier of the two.
 
-The bench wing owns these measurements, one module per part (``versus_mealpy``, ``scaling``,
-``overhead``, ``paper``), their settings, the machine record and timers (``measure``) and the
+The bench wing owns these measurements, one module per part (``costs``: the named costs of this
+machine, measured first; ``versus_mealpy``, ``scaling``, ``overhead``, ``paper``), their settings, the machine record and timers (``measure``) and the
 report (``render``). May import: :mod:`harness.run`, :mod:`problems`, :mod:`optimizers` (and mealpy,
 optionally). Never :mod:`harness.report`, :mod:`harness.trajectory` or :mod:`harness.cli`.
 """
 
-
 from __future__ import annotations
 
+from harness.bench.costs import costs
 from harness.bench.measure import load_average, machine
 from harness.bench.overhead import overhead
 from harness.bench.paper import paper_timings
@@ -50,14 +53,18 @@ from harness.bench.settings import (
 )
 from harness.bench.versus_mealpy import mealpy_available, mealpy_run, versus_mealpy
 
-__all__ = ["FULL", "MEALPY_CLASSES", "MEALPY_MISSING", "PARTS", "QUICK", "Settings", "choose", "growth_exponent",
-           "iterations_for", "machine", "mealpy_available", "mealpy_run", "overhead", "paper_timings", "peak_memory",
-           "parts", "plot", "render", "run", "scaling", "versus_mealpy", "write"]
+__all__ = ["FULL", "MEALPY_CLASSES", "MEALPY_MISSING", "PARTS", "QUICK", "Settings", "choose", "costs",
+           "growth_exponent", "iterations_for", "machine", "mealpy_available", "mealpy_run", "overhead",
+           "paper_timings", "parts", "peak_memory", "plot", "render", "run", "scaling", "versus_mealpy",
+           "write"]
 
 
 def run(settings: Settings = FULL, parts=PARTS, paper: bool = False, log=print) -> dict:
     """Every requested part; a part that cannot run (mealpy missing) says why instead."""
     results = {"machine": machine(), "quick": settings != FULL, "parts": list(parts)}
+    if "costs" in parts:
+        log("the named costs on this machine:")
+        results["costs"] = costs(settings, log)
     if "mealpy" in parts:
         if mealpy_available():
             log("against mealpy (interleaved; ours per run in a batch of "

@@ -35,6 +35,8 @@ def render(results: dict, figure: str | None = None) -> str:
               f"beetlebench {v.get('beetlebench')} (commit {m.get('commit')})",
               f"- measured {m['date']}; load average {m.get('load_average')} at the start, "
               f"{m.get('load_average_end')} at the end (the machine was shared: compare within this report)", ""]
+    if "costs" in results:
+        lines += _render_costs(results["costs"])
     if "mealpy" in results:
         lines += _render_mealpy(results["mealpy"])
     if "scaling" in results:
@@ -48,59 +50,20 @@ def render(results: dict, figure: str | None = None) -> str:
 
 
 NOTES = ["## Reading these numbers", "",
-         "What sets the cost, from the profiles behind issue 6 (cProfile and line_profiler; the fixes kept every "
-         "transcription test bit for bit):", "",
-         "- **Random numbers.** Every draw comes from each run's own PCG64 stream (so seed 17 is the same alone or "
-         "in a batch): about 2.7 ns per uniform here. NumPy's ziggurat costs 10.5 ns per normal on this machine (a "
-         "call into the bit generator and an unpredictable branch on the sign per number); the normal blocks are "
-         "now filled by numba's port of the same ziggurat (`harness/run/normals.py`), which gives the same numbers and "
-         "leaves the generator in the same state (tested on a million draws) at 5 ns. HHO draws its Lévy step's S, "
-         "u, v for every hawk and coordinate each iteration (so that the draws never depend on the data); GWO draws "
-         "six uniforms per coordinate: both are mostly random numbers at R = 100.",
-         "- **HHO's in-place sweep** (HHO.m's hawk-by-hawk update, `in_place=True`, the default and exact) is a "
-         "loop over the N hawks: hawk i reads X_m and X_rand after the hawks before it moved, and a diving hawk's "
-         "move depends on evaluations made in between, so it cannot be vectorised over hawks. In NumPy each hawk "
-         "cost about fifty calls on (R, D) arrays (about 150 µs at R = 100, with X_m re-summed over the hawks not "
-         "yet moved); the profile pointed there and at the context, so: the sweep is two compiled calls per hawk "
-         "(`optimizers/metaheuristics/hho_fused.py`, numba, tested bit for bit against the NumPy reference "
-         "`HHO.in_place_reference`), in which each run computes only the move it makes; a masked evaluation of a "
-         "pointwise problem computes only the charged points (before, all R runs, the rest thrown away: on f5 most "
-         "of the sines); and HHO.m's re-evaluations `fobj(X(i,:))` are charged as the code makes them but, the "
-         "objective being deterministic, not recomputed (`Context.reevaluate`). Before these changes HHO took "
-         "42.9, 64.0 and 34.3 ms per run on f1, f5 and f12 (16x, 12x and 24x against mealpy). What remains per "
-         "hawk is the context's bookkeeping of one or two masked evaluations; the rest is random numbers and, on "
-         "f5, the sines of about 26,000 points per run (16 ns each: NumPy's float64 sine is scalar libm).",
-         "- **The worst by overhead** (the table above: GWO and SSA, then PSO, FOA and WOA within a few tenths of "
-         "each other, their order changing from run to run), profiled at R = 100 on f1. GWO: 44% random numbers (six uniforms per coordinate and iteration, the three r1 and r2 of Eqs. "
-         "3.3-3.4), 27% its three encircling pulls, already computed in place in two arrays. SSA: 24% the "
-         "scroungers' and scouts' rules (Eqs. 4, 5) on gathered (R, 24, D) and (R, 20, D) blocks, 16% random "
-         "numbers, then clipping and the gathers. PSO: 34% the velocity update (nine operations in place, two of "
-         "them against the broadcast global best), 30% random numbers (two per coordinate). FOA: 33% random numbers "
-         "(two per coordinate), 21% the flight, 17% the smell judgement. What is left is the arithmetic of the equations in their floating-point order and "
-         "the random numbers; compiled code went where the profile proved it pays (HHO's sweep, the normals).",
-         "- **The objective.** f5 costs a square root and a sine per coordinate, f1 a square; mealpy's cost is "
-         "per-point Python overhead and hardly depends on the function, so the f5 pairs have the lowest ratios and "
-         "f12 (D = 6) the highest.",
-         "- **Batching.** At R = 1 a run costs the per-call overhead of the NumPy calls of an iteration (about "
-         "130 µs for DBO: some seventy calls of one to three microseconds); at R = 100 it costs the per-number "
-         "work (about 16 µs per run for DBO: 3.6 µs of random numbers, 2.4 µs of objective and bookkeeping, 1.4 µs "
-         "of the per-iteration calls shared by the batch, and 8 µs of array arithmetic, some twenty-five streaming "
-         "passes' worth over (R, N, D), which the equations need in their floating-point order). Their ratio is the gain, and it is bounded by that split: "
-         "fusing operations (fewer calls) lowers both sides, so it does not raise the ratio; only less work per "
-         "number does. DBO stays under 10x (caching its role bounds, the same every iteration, took 12% off R = 1 "
-         "and so lowered the ratio: the faster code was kept); every per-number saving left (avoiding the trial copy, "
-         "writing clamps into the position array, computing the dance only for the runs that meet an obstacle) "
-         "was measured and gives under 0.5 µs, or costs more calls at R = 1 than it saves. Larger batches do not "
-         "raise the ratio further (the arrays leave the L2 cache).",
-         "- **Growth.** The batch's time per iteration grows linearly in R, N and D once the overhead is amortised; "
-         "the last step of each grid is a little worse than linear because the arrays outgrow the per-core L2 cache "
-         "(2 MiB on this machine; 0.7 MB per array at the centre, 2.4 MB at 100 and 7 to 24 MB at the largest "
-         "sizes): one streaming pass costs about twice as much per number out of L2 (last column), and DBO's time "
-         "per number grows by much less, as the random numbers, a large share of it, do not depend on the cache. "
-         "Memory grows linearly in R; in N and D it starts from a floor, the random-number buffers (4,096 numbers "
-         "per run and stream, two streams, about 7 MB at R = 100, plus the next block while one is refilled). "
-         "Nothing in DBO or AEDBO is quadratic in N or D.",
-         ""]
+         "What sets each part's cost, with the profiles behind it, is in "
+         "[docs/performance-notes.md](../../docs/performance-notes.md); the figures quoted there are from the "
+         "machine it names. This report's own are in the table \"Costs on this machine\" above.", ""]
+
+
+def _render_costs(res: dict) -> list[str]:
+    s = res["settings"]
+    out = ["## Costs on this machine", "",
+           f"Per number, best of {s['repeats']} calls over {s['numbers']:,} numbers (the stream draws: over enough "
+           "calls to include their block fills); the transcendentals are NumPy's float64 ufuncs, scalar libm below "
+           "AVX512 (`beetlebench numerics`).", "", "| cost | ns per number |", "| --- | ---: |"]
+    out += [f"| {name} | {value:.2f} |" for name, value in res["ns_per_number"].items()]
+    return out + ["", f"HHO's compiled in-place sweep, R = {s['R']}, N = {s['N']}, D = {s['D']}: "
+                      f"{res['hho_sweep_ms']:.2f} ms per iteration.", ""]
 
 
 def _render_mealpy(res: dict) -> list[str]:

@@ -19,7 +19,7 @@ MEALPY_MISSING = (f"mealpy is not installed, so the comparison with mealpy is sk
                   f"pip install 'beetlebench[compare]' (mealpy=={MEALPY_VERSION})")
 DEFAULT_OUT = Path("reports") / "performance"
 PAPER_EXPERIMENTS = ("paper-table2", "paper-table3")
-PARTS = ("mealpy", "scaling", "overhead")
+PARTS = ("costs", "mealpy", "scaling", "overhead")
 
 
 @dataclasses.dataclass(frozen=True)
