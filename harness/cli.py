@@ -360,7 +360,7 @@ def cmd_trajectory(args) -> int:
         summary = trajectory_execute.run(exp, runs, workers=args.workers,
                                          batch_size=args.batch_size or BATCH_SIZE["trajectory"],
                                          progress=not args.no_progress)
-        table = trajectory_report.summary_table(trajectory_report.collect(exp, runs))
+        table = trajectory_report.summary_table(trajectory_canonical.collect(exp, runs))
     status = _print_summary(summary)
     for sc in exp.scenarios:
         print(f"\n{sc.label}\n" + trajectory_report.markdown_table(table, sc.label))

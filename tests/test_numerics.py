@@ -25,21 +25,29 @@ from tests.test_store import record as stored_record
 CELLS = [("SSA", "f1"), ("WOA", "f1"), ("AEDBO", "f1"), ("HHO", "f2"), ("GWO", "f6"), ("SSA", "f9"), ("DBO", "f11"),
          ("HHO", "f12"), ("PSO", "f12"), ("WOA", "f5")]
 PROBE = """
-import hashlib, json
+import hashlib, json, sys, time
 from harness import minimize
 from harness.run import numerics
-out = {"fingerprint": numerics.fingerprint()}
-for algorithm, function in %r:
-    r = minimize(algorithm, function, seeds=range(3), iterations=150)
-    out[algorithm + "/" + function] = [[float(v).hex() for v in r.best_f], hashlib.sha256(r.trace.tobytes()).hexdigest()]
+cells, seeds, iterations = json.loads(sys.argv[1])
+out = {"fingerprint": numerics.fingerprint(), "bits": {}, "seconds": {}}
+for algorithm, function in cells:
+    minimize(algorithm, function, seeds=range(2), iterations=2)  # warm-up: imports, compiled kernels
+    start = time.perf_counter()
+    r = minimize(algorithm, function, seeds=range(seeds), iterations=iterations)
+    out["seconds"][algorithm + "/" + function] = time.perf_counter() - start
+    out["bits"][algorithm + "/" + function] = [[float(v).hex() for v in r.best_f],
+                                               hashlib.sha256(r.trace.tobytes()).hexdigest()]
 print(json.dumps(out))
-""" % CELLS
+"""
 
 
-def probe(extra_env: dict) -> dict:
+def probe(extra_env: dict, cells=CELLS, seeds: int = 3, iterations: int = 150) -> dict:
+    """``cells`` run in a fresh process whose environment is this one's without the profile, plus
+    ``extra_env``: its fingerprint, each cell's best values (hex) and trace hash, and its seconds."""
     env = {k: v for k, v in os.environ.items() if k not in numerics.ENVIRONMENT}
     env.update(extra_env, PYTHONPATH=str(ROOT))
-    proc = subprocess.run([sys.executable, "-c", PROBE], env=env, capture_output=True, text=True, timeout=300, cwd=ROOT)
+    proc = subprocess.run([sys.executable, "-c", PROBE, json.dumps([cells, seeds, iterations])], env=env,
+                          capture_output=True, text=True, timeout=1200, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr
     return json.loads(proc.stdout.splitlines()[-1])
 
@@ -49,9 +57,9 @@ def test_transcendental_cells_give_the_same_bits_with_every_dispatch_level_above
     default = probe({})
     baseline = probe({"NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL AVX512_SPR AVX2 FMA3 AVX F16C "
                                                   + numerics.ENVIRONMENT["NPY_DISABLE_CPU_FEATURES"]})
-    assert "[baseline]" in baseline.pop("fingerprint")  # the variable took effect in that process...
-    assert default.pop("fingerprint") == numerics.fingerprint()  # ...and the default one is this profile
-    assert default == baseline
+    assert "[baseline]" in baseline["fingerprint"]  # the variable took effect in that process...
+    assert default["fingerprint"] == numerics.fingerprint()  # ...and the default one is this profile
+    assert default["bits"] == baseline["bits"]
 
 
 def test_the_profile_is_applied_before_numpy_and_respects_an_explicit_setting(monkeypatch):

@@ -37,14 +37,20 @@ def best_seconds(fn, repeats: int) -> float:
     return best
 
 
-def hho_sweep_seconds(R: int, N: int, D: int, repeats: int, t: int = 250, T: int = 500) -> float:
-    """One in-place HHO sweep (the compiled hawk-by-hawk update) from a mid-run state on f1."""
+def hho_mid_run(R: int = 100, N: int = 30, D: int = 30, t: int = 250, T: int = 500):
+    """``(hho, ctx, state, plan)``: HHO on f1 after ``t - 1`` iterations, with iteration t's plan, for a
+    sweep to be timed on."""
     hho = HHO()
     ctx = Context(problems.get("f1", dim=D), range(R), N, T, check_bounds=True)
     state = hho.init(ctx)
-    for ctx.t in range(1, min(t, 20)):
+    for ctx.t in range(1, t):
         state = hho.step(ctx, state)
-    plan = hho.plan(ctx, energy_factor(t - 1, T))
+    return hho, ctx, state, hho.plan(ctx, energy_factor(t - 1, T))
+
+
+def hho_sweep_seconds(R: int, N: int, D: int, repeats: int) -> float:
+    """One in-place HHO sweep (the compiled hawk-by-hawk update) from a mid-run state on f1."""
+    hho, ctx, state, plan = hho_mid_run(R, N, D)
     return best_seconds(lambda: hho.in_place_sweep(ctx, state, plan), repeats)
 
 

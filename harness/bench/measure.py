@@ -14,17 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
+from harness.run.numerics import cpu_model
+
 
 def machine() -> dict:
     """The machine and versions a measurement was made on."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    cpu = cpu_model()
     memory = None
     try:
         pages, size = os.sysconf("SC_PHYS_PAGES"), os.sysconf("SC_PAGE_SIZE")

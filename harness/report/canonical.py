@@ -32,6 +32,7 @@ import pyarrow.parquet as pq
 
 from harness.report import fixed_target
 from harness.run.experiment import Experiment, run_key, run_spec
+from harness.run.numerics import cpu_model
 from harness.run.store import Store, StoreError
 
 FORMAT = "beetlebench-canonical-1"
@@ -172,13 +173,7 @@ def from_store(exp: Experiment, store) -> Dataset:
 
 def machine() -> dict:
     """The machine the dataset was taken on: OS, CPU model and count."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as fh:
-            cpu = next((line.split(":", 1)[1].strip() for line in fh if line.startswith("model name")), cpu)
-    except OSError:
-        pass
-    return {"platform": platform.platform(), "cpu": cpu, "cpus": os.cpu_count()}
+    return {"platform": platform.platform(), "cpu": cpu_model(), "cpus": os.cpu_count()}
 
 
 def _algorithm_meta(spec) -> dict:

@@ -49,16 +49,30 @@ class NumericsError(RuntimeError):
     """Runs made under different numerics profiles were about to be mixed."""
 
 
-def cpu_flags() -> frozenset[str]:
-    """The CPU's feature flags as the kernel reports them (empty where /proc/cpuinfo is not there)."""
+@functools.lru_cache(maxsize=1)
+def cpuinfo() -> dict[str, str]:
+    """The first processor's fields of ``/proc/cpuinfo`` (empty where there is none)."""
+    fields: dict[str, str] = {}
     try:
         with open("/proc/cpuinfo") as fh:
             for line in fh:
-                if line.startswith("flags"):
-                    return frozenset(line.split(":", 1)[1].split())
+                if not line.strip():
+                    break
+                name, _, value = line.partition(":")
+                fields.setdefault(name.strip(), value.strip())
     except OSError:
         pass
-    return frozenset()
+    return fields
+
+
+def cpu_model() -> str:
+    """The CPU's model name (``platform``'s guess where the kernel does not say)."""
+    return cpuinfo().get("model name") or platform.processor() or platform.machine()
+
+
+def cpu_flags() -> frozenset[str]:
+    """The CPU's feature flags as the kernel reports them (empty where /proc/cpuinfo is not there)."""
+    return frozenset(cpuinfo().get("flags", "").split())
 
 
 def apply(environ=os.environ) -> bool:

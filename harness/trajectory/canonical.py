@@ -66,12 +66,17 @@ def _figure_series(series: dict) -> dict[str, np.ndarray]:
     return {name: np.asarray(series[name]) for name in ("t_s", "state", "control", "delta_deg", "error_m")}
 
 
+def collect(exp: TrajectoryExperiment, store: TrajectoryStore, *, series: bool = False) -> pd.DataFrame:
+    """One row per planned run of ``exp`` in the store, labelled as in ``exp`` (label, scenario_label)."""
+    index = pd.DataFrame([(key, c.label, s.label) for c, s, _, key, _ in all_runs(exp)],
+                         columns=["key", "label", "scenario_label"])
+    return index.merge(store.runs(index["key"], series=series), on="key", how="inner").reset_index(drop=True)
+
+
 def from_store(exp: TrajectoryExperiment, store: TrajectoryStore) -> Dataset:
     """The dataset of ``exp``'s runs in ``store`` (runs not stored yet are simply absent); each run's
     metrics are computed from its full series by this code."""
-    index = pd.DataFrame([(key, c.label, s.label) for c, s, _, key, _ in all_runs(exp)],
-                         columns=["key", "label", "scenario_label"])
-    stored = index.merge(store.runs(index["key"], series=True), on="key", how="inner").reset_index(drop=True)
+    stored = collect(exp, store, series=True)
     scenarios = {sc.label: sc.build() for sc in exp.scenarios}
     summaries, series = [], {}
     for i, row in stored.iterrows():

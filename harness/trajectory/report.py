@@ -15,15 +15,7 @@ import pandas as pd
 
 from harness.report import figures
 from harness.trajectory.canonical import Dataset
-from harness.trajectory.experiment import TrajectoryExperiment, all_runs
-
-
-def collect(exp: TrajectoryExperiment, store, *, series: bool = False) -> pd.DataFrame:
-    """One row per planned run of ``exp`` in the store (a TrajectoryStore), labelled as in ``exp``."""
-    index = pd.DataFrame([(key, c.label, s.label, seed) for c, s, seed, key, _ in all_runs(exp)],
-                         columns=["key", "label", "scenario_label", "seed_planned"])
-    runs = store.runs(index["key"], series=series)
-    return index.merge(runs, on="key", how="inner")
+from harness.trajectory.experiment import TrajectoryExperiment
 
 
 def summary_table(runs: pd.DataFrame) -> pd.DataFrame:

@@ -13,24 +13,12 @@ import time
 import numpy as np
 import pytest
 
-import problems
-from harness.run.context import Context
+from harness.bench.costs import hho_mid_run
 from harness.run.normals import fill
-from optimizers.metaheuristics.hho import HHO, energy_factor
-
-
-def hho_states(R=100, N=30, D=30, t=250, T=500):
-    """A context and a mid-run HHO state (f1) at iteration t, for sweeps to be timed on."""
-    hho = HHO()
-    ctx = Context(problems.get("f1", dim=D), range(R), N, T, check_bounds=True)
-    state = hho.init(ctx)
-    for ctx.t in range(1, t):
-        state = hho.step(ctx, state)
-    return hho, ctx, state, hho.plan(ctx, energy_factor(t - 1, T))
 
 
 def test_hho_compiled_sweep_against_the_numpy_reference(benchmark):
-    hho, ctx, state, plan = hho_states()
+    hho, ctx, state, plan = hho_mid_run()
     reference_times = []
 
     def setup():
