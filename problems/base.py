@@ -115,6 +115,13 @@ class Problem:
             other.minimiser, other.optimum = None, None
         return other
 
+    def for_runs(self, seeds: tuple[int, ...]) -> "Problem":
+        """The problem a batch of runs with these ``seeds`` evaluates, one run per seed along the leading
+        axis: ``self`` here. A problem whose instance is chosen per run (a BBOB function whose instance
+        is the run's seed) returns a problem carrying each run's instance; the harness calls this
+        before the first evaluation of every batch."""
+        return self
+
     def _checked_minimiser(self, minimiser) -> np.ndarray:
         x = frozen_array(minimiser)
         if x.shape != (self.dim,):

@@ -165,6 +165,7 @@ def minimize(
     name, opt = resolve_optimizer(optimizer, params)
     prob = resolve_problem(problem, dim)
     seeds = check_seeds(seeds)
+    prob = prob.for_runs(seeds)
     T = schedule(opt, pop_size, iterations, max_evals)
     if not opt.supports(prob):
         raise ValueError(f"optimizer {name!r} does not support problem {prob.name!r}")
