@@ -82,6 +82,7 @@ class Pattern:
 
 
 _REGISTRY: dict[str, Entry] = {}
+_SUITES: dict[str, tuple[str, ...]] = {}
 _PATTERNS: list[Pattern] = []
 _BROKEN: dict[str, str] = {}  # plugin name -> why it failed to load
 _plugins_loaded = False
@@ -114,6 +115,33 @@ def register_pattern(regex: str, factory: PatternFactory, *, title: str, example
     if not compiled.fullmatch(example):
         raise ValueError(f"pattern {regex!r}: its example {example!r} does not match it")
     _PATTERNS.append(Pattern(compiled, factory, title, example))
+
+
+def register_suite(name: str, members) -> None:
+    """Name an ordered list of registered problems as a suite (``{suite = NAME, dims = [...]}`` in experiments)."""
+    members = tuple(members)
+    unknown = [m for m in members if m not in _REGISTRY]
+    if unknown or not members:
+        raise ValueError(f"suite {name!r}: members must be registered problems, got unknown {unknown or 'none'}")
+    if name in _SUITES:
+        raise ValueError(f"suite {name!r} is already registered; choose another name")
+    _SUITES[name] = members
+
+
+def suites() -> dict[str, tuple[str, ...]]:
+    """The registered suites and their members, plugins' included."""
+    _load_plugins()
+    return dict(_SUITES)
+
+
+def suite(name: str) -> tuple[str, ...]:
+    """The members of suite ``name``, or an UnknownProblemError listing the suites."""
+    known = suites()
+    if name not in known:
+        if name in _BROKEN:
+            raise ProblemPluginError(f"problem plugin {name!r} failed to load: {_BROKEN[name]}")
+        raise UnknownProblemError(f"unknown suite {name!r}; registered suites: {', '.join(known) or 'none'}")
+    return known[name]
 
 
 def patterns() -> list[Pattern]:
@@ -232,5 +260,7 @@ def _load_plugins() -> None:
                 register(str(name), factory, default_dim=getattr(factory, "default_dim", 2),
                          fixed_dim=getattr(factory, "fixed_dim", False),
                          title=getattr(factory, "title", f"plugin {ep.value}"), origin=origin)
+            if isinstance(obj, Mapping):
+                register_suite(ep.name, suite)
         except Exception as exc:  # a broken plugin must not take the registry down
             _BROKEN[ep.name] = f"{ep.value}: {type(exc).__name__}: {exc}"

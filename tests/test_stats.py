@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 
 from harness.report import fixed_target, stats, tables
+from harness.run.experiment import TARGET_LADDERS
 
 # Hollander & Wolfe's example in R's ?wilcox.test, as scipy's test_hypotests.py records R's answers (gh-9184).
 HW_X = [0.80, 0.83, 1.89, 1.04, 1.45, 1.38, 1.91, 1.64, 0.73, 1.46]
@@ -172,6 +173,10 @@ def test_ecdf_pools_runs_and_targets():
 
 
 def test_ladder_runs_from_a_hundred_to_1e_8_in_half_decades():
+    assert tuple(fixed_target.LADDERS) == TARGET_LADDERS
+    coco = fixed_target.LADDERS["coco"]
+    assert len(coco) == 51 and coco[0] == pytest.approx(100.0) and coco[-1] == pytest.approx(1e-8)
+    np.testing.assert_allclose(np.diff(np.log10(coco)), -0.2)
     assert len(fixed_target.LADDER) == 21
     assert fixed_target.LADDER[0] == pytest.approx(100.0) and fixed_target.LADDER[-1] == pytest.approx(1e-8)
     np.testing.assert_allclose(np.diff(np.log10(fixed_target.LADDER)), -0.5)

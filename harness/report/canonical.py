@@ -134,6 +134,8 @@ def from_store(exp: Experiment, store) -> Dataset:
     """The dataset of ``exp``'s runs in ``store`` (runs not stored yet are simply absent)."""
     stored = collect(exp, store, traces=True)
     problems = {p.label: _problem_meta(p) for p in exp.problems}
+    ladder = fixed_target.LADDERS[exp.targets]
+    columns = target_columns(len(ladder))
     runs = stored[list(RUN_COLUMNS)].astype(RUN_COLUMNS)
     trace_parts, runtime_parts = [], []
     ok = stored[stored["status"] == "ok"]
@@ -148,17 +150,18 @@ def from_store(exp: Experiment, store) -> Dataset:
         }))
         optimum = problems[fn]["optimum"]
         if optimum is not None:
-            hit = fixed_target.runtimes(trace, evals, fixed_target.targets(optimum))
-            runtime_parts.append(pd.DataFrame(hit, index=group.index, columns=_target_columns()))
+            hit = fixed_target.runtimes(trace, evals, fixed_target.targets(optimum, ladder))
+            runtime_parts.append(pd.DataFrame(hit, index=group.index, columns=columns))
     traces = pd.concat(trace_parts, ignore_index=True) if trace_parts else pd.DataFrame(columns=list(TRACE_COLUMNS))
     traces = traces.astype(TRACE_COLUMNS)
-    runtimes = pd.concat(runtime_parts).sort_index() if runtime_parts else pd.DataFrame(columns=_target_columns(), dtype=float)
+    runtimes = pd.concat(runtime_parts).sort_index() if runtime_parts else pd.DataFrame(columns=columns, dtype=float)
     runtimes.index.name = runs.index.name = "run"
     meta = {
         "format": FORMAT,
         "experiment": {
             "name": exp.name, "description": exp.description, "seeds": list(exp.seeds), "pop_size": exp.pop_size,
             "iterations": exp.iterations, "max_evals": exp.max_evals, "reference": exp.reference, "source": exp.source,
+            **({"evals_per_dim": exp.evals_per_dim} if exp.evals_per_dim is not None else {}),
         },
         "algorithms": [_algorithm_meta(a) for a in exp.algorithms],
         "missing": [a.label for a in exp.missing],
@@ -166,7 +169,7 @@ def from_store(exp: Experiment, store) -> Dataset:
         "versions": sorted({v for v in stored["versions"].dropna()}),
         "machine": machine(),
         "grid": {"n_log": 30, "n_even": 11},
-        "ladder": fixed_target.LADDER.tolist(),
+        "ladder": ladder.tolist(),
     }
     return Dataset(meta, runs, traces, runtimes)
 
@@ -184,12 +187,15 @@ def _algorithm_meta(spec) -> dict:
 
 def _problem_meta(spec) -> dict:
     problem = spec.build()
+    group = getattr(problem, "group", None)  # a suite's function group (BBOB's five), for aggregated views
     return {"label": spec.label, "name": spec.name, "dim": problem.dim, "optimum": problem.optimum,
-            "title": getattr(problem, "title", ""), "base": getattr(problem, "base", None)}
+            "title": getattr(problem, "title", ""), "base": getattr(problem, "base", None),
+            **({"group": group} if group is not None else {})}
 
 
-def _target_columns() -> list[str]:
-    return [f"t{i}" for i in range(len(fixed_target.LADDER))]
+def target_columns(n: int) -> list[str]:
+    """The runtimes table's columns for a ladder of ``n`` targets."""
+    return [f"t{i}" for i in range(n)]
 
 
 # -- on disk -------------------------------------------------------------------------------------------

@@ -2,7 +2,8 @@
 
 - The target ladder: Δ = 10^2, 10^1.5, ..., 10^-8 above the known optimum f* (COCO's range of
   precisions, at half a decade instead of a fifth; Hansen et al., "COCO: a platform for comparing
-  continuous optimizers in a black-box setting", Optim. Methods Softw. 36(1), 2021).
+  continuous optimizers in a black-box setting", Optim. Methods Softw. 36(1), 2021), or COCO's own
+  51 targets at a fifth of a decade for an experiment that asks for them (``targets = "coco"``).
 - The runtime of a run to a target: the evaluations it had used at the end of the first iteration
   whose best-so-far is <= the target (the harness records best-so-far once per iteration, so this is
   the count at that iteration's end); infinite if the run never reached it.
@@ -21,6 +22,10 @@ import numpy as np
 
 #: Δ above f*: 10^2 down to 10^-8 in half decades (21 targets).
 LADDER = 10.0 ** np.linspace(2, -8, 21)
+#: COCO's 51 targets: Δ = 10^k, k = 2, 1.8, ..., -8 (Hansen et al. 2021, section 4; cocopp's default).
+COCO_LADDER = 10.0 ** np.linspace(2, -8, 51)
+#: The ladders an experiment may choose (``targets = ...`` in its TOML).
+LADDERS = {"half-decades": LADDER, "coco": COCO_LADDER}
 
 
 def targets(optimum: float, ladder=LADDER) -> np.ndarray:

@@ -73,6 +73,7 @@ def plan(exp: Experiment, done: set[str] | None = None, batch_size: int = 50) ->
     done = done or set()
     for alg in exp.algorithms:
         for prob in exp.problems:
+            max_evals = exp.max_evals_for(prob.build().dim)
             todo = []
             for seed in exp.seeds:
                 spec = run_spec(alg, prob, exp, seed)
@@ -84,7 +85,7 @@ def plan(exp: Experiment, done: set[str] | None = None, batch_size: int = 50) ->
             for i in range(0, len(todo), batch_size):
                 chunk = todo[i : i + batch_size]
                 tasks.append(Task(alg, prob, tuple(c[0] for c in chunk), tuple(c[1] for c in chunk),
-                                  tuple(c[2] for c in chunk), exp.pop_size, exp.iterations, exp.max_evals))
+                                  tuple(c[2] for c in chunk), exp.pop_size, exp.iterations, max_evals))
     return tasks, skipped
 
 

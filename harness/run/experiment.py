@@ -8,7 +8,7 @@ pop_size = 30
 reference = "paper_table2.csv"         # published values shown beside ours (optional)
 
 [budget]
-iterations = 500                       # and/or max_evals = 15000
+iterations = 500                       # and/or max_evals = 15000, or evals_per_dim = 1000 (COCO's budgets)
 
 [[algorithms]]
 name = "DBO"                           # a registered optimizer
@@ -20,7 +20,11 @@ name = "f1"
 dim = 30                               # optional for f1-f7 (default 30)
 # lower = -5.0, upper = 5.0            # optional: another box (scalars or D values)
 ```
-``problems`` may also be a plain list: ``problems = ["f1", "f2", {name = "f5", dim = 10}]``.
+``problems`` may also be a plain list: ``problems = ["f1", "f2", {name = "f5", dim = 10}]``, and an
+entry may name a whole suite at some dimensions: ``{suite = "bbob", dims = [5, 20]}`` is every member
+of the suite (``problems.suite("bbob")``: bbob_f001 ... bbob_f024) at dim 5, then every one at 20.
+``targets = "coco"`` (top level) takes COCO's 51 targets f* + 10^k, k = 2, 1.8, ..., -8, for the
+fixed-target views instead of the default half-decade ladder (:data:`harness.report.fixed_target.LADDERS`).
 
 An algorithm that is not registered is kept as *missing*: it is reported, never
 silently dropped, and the rest of the experiment still runs.
@@ -39,6 +43,11 @@ import optimizers
 import problems
 from harness.run import numerics
 from harness.run.loop import check_seeds, schedule
+
+
+#: The names of the fixed-target ladders an experiment may choose (the ladders themselves are the
+#: report's: :data:`harness.report.fixed_target.LADDERS`).
+TARGET_LADDERS = ("half-decades", "coco")
 
 
 class ExperimentError(ValueError):
@@ -91,9 +100,16 @@ class Experiment:
     max_evals: int | None
     reference: str | None
     source: str  # the TOML text, for reproducibility blocks
+    evals_per_dim: int | None = None  # a budget of evals_per_dim * D evaluations per run (COCO's practice)
+    targets: str = "half-decades"  # the fixed-target ladder: a key of harness.report.fixed_target.LADDERS
 
     def with_seeds(self, seeds) -> "Experiment":
         return dataclasses.replace(self, seeds=check_seeds(seeds))
+
+    def max_evals_for(self, dim: int) -> int | None:
+        """The evaluation budget of a run at dimension ``dim``: ``evals_per_dim * dim`` when the budget is
+        given per dimension, else ``max_evals``."""
+        return self.max_evals if self.evals_per_dim is None else self.evals_per_dim * dim
 
 
 def builtin_names(kind: str = "benchmark") -> list[str]:
@@ -177,7 +193,8 @@ def _build(data: dict, text: str, origin: str) -> Experiment:
     if value != "benchmark":
         raise ExperimentError(f"{origin}: unknown kind {value!r}; experiments are kind = \"benchmark\" (the default) "
                               "or \"trajectory\"")
-    known = {"kind", "name", "description", "seeds", "pop_size", "budget", "algorithms", "problems", "reference"}
+    known = {"kind", "name", "description", "seeds", "pop_size", "budget", "algorithms", "problems", "reference",
+             "targets"}
     unknown = sorted(set(data) - known)
     if unknown:
         raise ExperimentError(f"{origin}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(sorted(known))}")
@@ -185,8 +202,15 @@ def _build(data: dict, text: str, origin: str) -> Experiment:
         if key not in data:
             raise ExperimentError(f"{origin}: missing [{key}]")
     budget = data["budget"]
-    if not isinstance(budget, dict) or not set(budget) <= {"iterations", "max_evals"}:
-        raise ExperimentError(f"{origin}: [budget] takes iterations and/or max_evals, got {budget!r}")
+    if not isinstance(budget, dict) or not budget or not set(budget) <= {"iterations", "max_evals", "evals_per_dim"}:
+        raise ExperimentError(f"{origin}: [budget] takes iterations and/or max_evals or evals_per_dim, got {budget!r}")
+    if "max_evals" in budget and "evals_per_dim" in budget:
+        raise ExperimentError(f"{origin}: [budget] takes max_evals or evals_per_dim (evaluations per run, or per "
+                              "run and dimension), not both")
+    targets = data.get("targets", TARGET_LADDERS[0])
+    if targets not in TARGET_LADDERS:
+        raise ExperimentError(f"{origin}: targets = {targets!r} is not a target ladder; choose one of "
+                              f"{', '.join(map(repr, TARGET_LADDERS))}")
     algorithms, missing = [], []
     registered = set(optimizers.available())
     for item in _as_list(data["algorithms"], "algorithms"):
@@ -200,9 +224,13 @@ def _build(data: dict, text: str, origin: str) -> Experiment:
         algorithms.append(spec)
     problem_specs = []
     for item in _as_list(data["problems"], "problems"):
-        spec = _problem(item)
-        spec.build()
-        problem_specs.append(spec)
+        for spec in _problems(item):
+            spec.build()
+            problem_specs.append(spec)
+    labels = [p.label for p in problem_specs]
+    if len(set(labels)) != len(labels):
+        twice = sorted({x for x in labels if labels.count(x) > 1})
+        raise ExperimentError(f"{origin}: problems listed twice: {', '.join(twice)}")
     exp = Experiment(
         name=str(data.get("name", Path(origin).stem)),
         description=str(data.get("description", "")),
@@ -215,9 +243,12 @@ def _build(data: dict, text: str, origin: str) -> Experiment:
         max_evals=budget.get("max_evals"),
         reference=data.get("reference"),
         source=text,
+        evals_per_dim=budget.get("evals_per_dim"),
+        targets=targets,
     )
-    if exp.algorithms:
-        schedule(exp.algorithms[0].build(), exp.pop_size, exp.iterations, exp.max_evals)  # validates the budget
+    if exp.algorithms:  # validates the budget
+        for dim in sorted({p.build().dim for p in exp.problems}):
+            schedule(exp.algorithms[0].build(), exp.pop_size, exp.iterations, exp.max_evals_for(dim))
     labels = [a.label for a in exp.algorithms + exp.missing]
     if len(set(labels)) != len(labels):
         raise ExperimentError(f"{origin}: algorithm labels must be unique, got {labels}")
@@ -238,12 +269,18 @@ def _algorithm(item) -> AlgorithmSpec:
     return AlgorithmSpec(label=str(item.get("label", item["name"])), name=str(item["name"]), params=dict(item.get("params", {})))
 
 
-def _problem(item) -> ProblemSpec:
+def _problems(item) -> list[ProblemSpec]:
+    """The problems of one entry: a name, a table {name, dim, lower, upper}, or a suite {suite, dims}."""
     if isinstance(item, str):
         item = {"name": item}
+    if isinstance(item, dict) and "suite" in item:
+        if set(item) != {"suite", "dims"} or not isinstance(item["dims"], list) or not item["dims"]:
+            raise ExperimentError(f"a suite entry takes suite and dims (a non-empty list), got {item!r}")
+        members = problems.suite(str(item["suite"]))
+        return [ProblemSpec(name=name, dim=dim) for dim in item["dims"] for name in members]
     if not isinstance(item, dict) or "name" not in item or not set(item) <= {"name", "dim", "lower", "upper"}:
-        raise ExperimentError(f"a problem entry takes name, dim, lower and upper, got {item!r}")
-    return ProblemSpec(name=str(item["name"]), dim=item.get("dim"), lower=item.get("lower"), upper=item.get("upper"))
+        raise ExperimentError(f"a problem entry takes name, dim, lower and upper (or suite and dims), got {item!r}")
+    return [ProblemSpec(name=str(item["name"]), dim=item.get("dim"), lower=item.get("lower"), upper=item.get("upper"))]
 
 
 def seeds_from_toml(value):
@@ -294,7 +331,7 @@ def run_spec(algorithm: AlgorithmSpec, problem: ProblemSpec, exp: Experiment, se
         "params": opt.params(),
         **prob.spec(),
         "iterations": exp.iterations,
-        "max_evals": exp.max_evals,
+        "max_evals": exp.max_evals_for(prob.dim),
         "pop_size": exp.pop_size,
         "seed": int(seed),
         "numerics": numerics.fingerprint(),
