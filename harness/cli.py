@@ -301,9 +301,19 @@ def cmd_list(args) -> int:
             print(f"  {name:<12} BROKEN PLUGIN: {why}")
     if "problems" in sections:
         print("problems:")
+        in_suite = {name: suite for suite, members in problems.suites().items() for name in members}
         for info in problems.describe():
-            dim = f"{info.default_dim}" + ("" if info.fixed_dim else " (any)")
-            print(f"  {info.name:<12} {info.title:<28} dim {dim:<9} {info.domain:<22} f* = {info.optimum}")
+            if info.name not in in_suite:
+                dim = f"{info.default_dim}" + ("" if info.fixed_dim else " (any)")
+                print(f"  {info.name:<12} {info.title:<28} dim {dim:<9} {info.domain:<22} f* = {info.optimum}")
+        for suite, members in problems.suites().items():
+            first = problems.get(members[0])
+            print(f"  suite {suite}: {problems.registry.summary(list(members))} ({len(members)} problems, "
+                  f"default dim {first.dim}; in an experiment: {{suite = \"{suite}\", dims = [...]}})")
+        for pattern in problems.registry.patterns():
+            print(f"  {pattern.example:<12} {pattern.title}")
+        for name, why in problems.broken_plugins().items():
+            print(f"  {name:<12} BROKEN PLUGIN: {why}")
         print(f"  scenarios of the trajectory problem: {', '.join(scenarios.available())} "
               "(beetlebench trajectory SCENARIO)")
     if "experiments" in sections:

@@ -10,13 +10,16 @@ consulted when no plain name matches.
 Other packages add problems without touching this repository through the entry-point group
 ``beetlebench.problems``: an entry point names either a factory ``factory(dim) -> Problem``
 (registered under the entry point's name, with the optional attributes ``default_dim``,
-``fixed_dim`` and ``title``) or a *suite*, a mapping ``{name: factory}``.  A plugin that fails to
+``fixed_dim`` and ``title``) or a *suite*, a mapping ``{name: factory}``, whose members can be run
+together as ``{suite = ENTRY_POINT_NAME, dims = [...]}``.  The registered name becomes the problem's
+name, its identity in run keys.  A plugin that fails to
 load is listed by :func:`broken_plugins` and named in the error when it is asked for; it never takes
 the registry down.
 """
 
 from __future__ import annotations
 
+import copy
 import difflib
 import re
 from collections.abc import Callable, Mapping
@@ -35,7 +38,7 @@ class UnknownProblemError(LookupError):
     """No problem is registered under the requested name."""
 
 
-class ProblemPluginError(RuntimeError):
+class ProblemPluginError(LookupError):
     """A problem plugin could not be loaded, or its factory does not give a Problem."""
 
 
@@ -169,7 +172,7 @@ def _entry(name: str) -> Entry:
         if name in _BROKEN:
             raise ProblemPluginError(f"problem plugin {name!r} failed to load: {_BROKEN[name]}") from None
         names = available()
-        message = f"unknown problem {name!r}; available: {_summary(names)}"
+        message = f"unknown problem {name!r}; available: {summary(names)}"
         close = difflib.get_close_matches(str(name).lower(), names, n=1)
         if close:
             message += f"; did you mean {close[0]!r}?"
@@ -178,7 +181,7 @@ def _entry(name: str) -> Entry:
         raise UnknownProblemError(message) from None
 
 
-def _summary(names: list[str]) -> str:
+def summary(names: list[str]) -> str:
     """Names joined, each run of three or more of one numbered family (``bbob_f001`` ... ``bbob_f024``:
     the same stem with an underscore, then digits) shown by its ends."""
     def stem(name):
@@ -212,6 +215,9 @@ def get(name: str, dim: int | None = None) -> Problem:
     if entry.origin != "builtin" and not isinstance(problem, Problem):
         raise ProblemPluginError(f"problem plugin {name!r} ({entry.origin}): factory({dim}) returned "
                                  f"{type(problem).__name__}, not a problems.Problem")
+    if problem.name != name:  # the registered name is the problem's identity in run keys
+        problem = copy.copy(problem)
+        problem.name = name
     return problem
 
 
@@ -228,6 +234,9 @@ def describe() -> list[ProblemInfo]:
                 raise
             del _REGISTRY[name]
             _BROKEN[name] = f"{entry.origin}: factory({entry.default_dim}) failed: {type(exc).__name__}: {exc}"
+            for suite_name in [k for k, members in _SUITES.items() if name in members]:
+                del _SUITES[suite_name]
+                _BROKEN[suite_name] = f"{entry.origin}: its member {name!r} is broken"
             continue
         rows.append(
             ProblemInfo(

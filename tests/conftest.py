@@ -13,13 +13,14 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 PLUGIN = '''
-"""A tiny third-party package that adds optimizers to beetlebench through entry points."""
+"""A tiny third-party package that adds optimizers and problems to beetlebench through entry points."""
 
 import dataclasses
 
 import numpy as np
 
 from optimizers import Optimizer
+from problems import Function
 
 
 @dataclasses.dataclass(frozen=True)
@@ -56,6 +57,31 @@ class Killer(RandomSearch):
 
             os.kill(os.getpid(), signal.SIGKILL)
         return super().step(ctx, state)
+
+
+def bowl(dim):
+    """A sphere centred at 0.5 in [-1, 1]^D: a problem factory."""
+    return Function(lambda X: ((X - 0.5) ** 2).sum(axis=-1), name="bowl", dim=dim, lower=-1.0, upper=1.0,
+                    optimum=0.0, minimiser=np.full(dim, 0.5), title="Bowl")
+
+
+bowl.default_dim = 3
+bowl.title = "a bowl centred at 0.5"
+
+
+def _tilted(dim):
+    return Function(lambda X: np.abs(X - 0.25).sum(axis=-1), name="tilted", dim=dim, lower=-1.0, upper=1.0,
+                    optimum=0.0, minimiser=np.full(dim, 0.25))
+
+
+def _not_a_problem(dim):
+    return "not a problem"
+
+
+#: A suite: the mapping form of the entry point.
+SUITE = {"tiny_f1": bowl, "tiny_f2": _tilted}
+#: A suite with a member that does not build a Problem.
+BROKEN_SUITE = {"tiny_junk": _not_a_problem}
 '''
 
 ENTRY_POINTS = """
@@ -64,6 +90,12 @@ RandomSearch = tinyplug:RandomSearch
 Flaky = tinyplug:Flaky
 Killer = tinyplug:Killer
 Ghost = tinyplug_missing_module:Nothing
+
+[beetlebench.problems]
+bowl = tinyplug:bowl
+tinysuite = tinyplug:SUITE
+junksuite = tinyplug:BROKEN_SUITE
+Shattered = tinyplug_missing_module:nothing
 """
 
 

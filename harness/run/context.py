@@ -36,6 +36,10 @@ class Context:
     check_bounds : bool
         Record only points inside the box (for optimizers that evaluate outside it,
         such as HHO's unclipped dives: what they find there is not a solution).
+    stop_at : float, optional
+        Stop a run once its best value is ``<= stop_at`` (an experiment's final target, COCO's
+        f* + 10^-8, when it asks for it): later points of that run are neither charged nor
+        computed into the record, as points beyond an evaluation budget.
     initial : array (k, D) or (R, k, D), optional
         Starting points to place in the initial population (the same k for every
         run, or k per run; k <= pop_size, inside the box): an optimizer that
@@ -45,13 +49,14 @@ class Context:
     """
 
     def __init__(self, problem, seeds, pop_size: int, T: int, max_evals: int | None = None,
-                 check_bounds: bool = False, initial=None):
+                 check_bounds: bool = False, initial=None, stop_at: float | None = None):
         self.problem = problem
         self.rng = Streams(seeds)
         self.pop_size = int(pop_size)
         self.T = int(T)
         self.t = 0
         self.max_evals = max_evals
+        self.stop_at = stop_at
         self.check_bounds = check_bounds
         self.lower = np.asarray(problem.lower, dtype=float)
         self.upper = np.asarray(problem.upper, dtype=float)
@@ -100,11 +105,16 @@ class Context:
         return self.problem.dim
 
     @property
+    def budgeted(self) -> bool:
+        """True when a run may be cut (an evaluation budget, or a target to stop at): every charge is then
+        counted in order, never deferred."""
+        return self.max_evals is not None or self.stop_at is not None
+
+    @property
     def exhausted(self) -> np.ndarray:
-        """``(R,)`` True where a run has spent its evaluation budget."""
-        if self.max_evals is None:
-            return np.zeros(self.n_runs, dtype=bool)
-        return self.evals >= self.max_evals
+        """``(R,)`` True where a run has spent its evaluation budget or reached the target it stops at."""
+        spent = np.zeros(self.n_runs, dtype=bool) if self.max_evals is None else self.evals >= self.max_evals
+        return spent if self.stop_at is None else spent | (self.best_f <= self.stop_at)
 
     def clip(self, X, lower=None, upper=None, out=None) -> np.ndarray:
         """Clamp to ``[lower, upper]`` (default: the problem's box), lower first.
@@ -205,7 +215,11 @@ class Context:
         return F
 
     def _in_budget(self, active, n: int):
-        """``active`` (R, n) or None (all points) limited to each run's remaining evaluation budget, in order."""
+        """``active`` (R, n) or None (all points) limited to each run's remaining evaluation budget, in order,
+        and to the runs that have not reached the target they stop at."""
+        if self.stop_at is not None and (self.best_f <= self.stop_at).any():
+            going = np.broadcast_to((self.best_f > self.stop_at)[:, None], (self.n_runs, n))
+            active = going if active is None else active & going
         if self.max_evals is None:
             return active
         rank = np.arange(1, n + 1) if active is None else np.cumsum(active, axis=1)

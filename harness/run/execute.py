@@ -34,6 +34,7 @@ class Task:
     pop_size: int
     iterations: int | None
     max_evals: int | None
+    stop_at: float | None = None
 
 
 @dataclasses.dataclass
@@ -73,7 +74,8 @@ def plan(exp: Experiment, done: set[str] | None = None, batch_size: int = 50) ->
     done = done or set()
     for alg in exp.algorithms:
         for prob in exp.problems:
-            max_evals = exp.max_evals_for(prob.build().dim)
+            problem = prob.build()
+            max_evals, stop_at = exp.max_evals_for(problem.dim), exp.stop_at(problem)
             todo = []
             for seed in exp.seeds:
                 spec = run_spec(alg, prob, exp, seed)
@@ -85,7 +87,7 @@ def plan(exp: Experiment, done: set[str] | None = None, batch_size: int = 50) ->
             for i in range(0, len(todo), batch_size):
                 chunk = todo[i : i + batch_size]
                 tasks.append(Task(alg, prob, tuple(c[0] for c in chunk), tuple(c[1] for c in chunk),
-                                  tuple(c[2] for c in chunk), exp.pop_size, exp.iterations, max_evals))
+                                  tuple(c[2] for c in chunk), exp.pop_size, exp.iterations, max_evals, stop_at))
     return tasks, skipped
 
 
@@ -122,7 +124,7 @@ def execute(task: Task) -> list[dict]:
     """Run one task; return one record per seed (status ok, or failed with the traceback)."""
     try:
         result = minimize(task.algorithm.build(), task.problem.build(), task.seeds, iterations=task.iterations,
-                          max_evals=task.max_evals, pop_size=task.pop_size)
+                          max_evals=task.max_evals, pop_size=task.pop_size, stop_at=task.stop_at)
     except Exception:
         return failed_records(task, traceback.format_exc(limit=20))
     wall = result.wall_s / len(task.seeds)

@@ -9,6 +9,7 @@ reference = "paper_table2.csv"         # published values shown beside ours (opt
 
 [budget]
 iterations = 500                       # and/or max_evals = 15000, or evals_per_dim = 1000 (COCO's budgets)
+# stop_at_target = true                # stop a run at f* + 1e-8, the final target (default: spend the budget)
 
 [[algorithms]]
 name = "DBO"                           # a registered optimizer
@@ -48,6 +49,8 @@ from harness.run.loop import check_seeds, schedule
 #: The names of the fixed-target ladders an experiment may choose (the ladders themselves are the
 #: report's: :data:`harness.report.fixed_target.LADDERS`).
 TARGET_LADDERS = ("half-decades", "coco")
+#: The last target of every ladder, Δ = 10^-8 above f*: where a run stops if the experiment asks.
+FINAL_TARGET = 1e-8
 
 
 class ExperimentError(ValueError):
@@ -102,9 +105,14 @@ class Experiment:
     source: str  # the TOML text, for reproducibility blocks
     evals_per_dim: int | None = None  # a budget of evals_per_dim * D evaluations per run (COCO's practice)
     targets: str = "half-decades"  # the fixed-target ladder: a key of harness.report.fixed_target.LADDERS
+    stop_at_target: bool = False  # stop a run once it reaches f* + FINAL_TARGET
 
     def with_seeds(self, seeds) -> "Experiment":
         return dataclasses.replace(self, seeds=check_seeds(seeds))
+
+    def stop_at(self, problem) -> float | None:
+        """Where a run on ``problem`` stops, when the experiment asks runs to stop at the final target."""
+        return problem.optimum + FINAL_TARGET if self.stop_at_target else None
 
     def max_evals_for(self, dim: int) -> int | None:
         """The evaluation budget of a run at dimension ``dim``: ``evals_per_dim * dim`` when the budget is
@@ -202,8 +210,11 @@ def _build(data: dict, text: str, origin: str) -> Experiment:
         if key not in data:
             raise ExperimentError(f"{origin}: missing [{key}]")
     budget = data["budget"]
-    if not isinstance(budget, dict) or not budget or not set(budget) <= {"iterations", "max_evals", "evals_per_dim"}:
-        raise ExperimentError(f"{origin}: [budget] takes iterations and/or max_evals or evals_per_dim, got {budget!r}")
+    if not isinstance(budget, dict) or not budget or not set(budget) <= {"iterations", "max_evals", "evals_per_dim", "stop_at_target"}:
+        raise ExperimentError(f"{origin}: [budget] takes iterations and/or max_evals or evals_per_dim, and "
+                              f"stop_at_target, got {budget!r}")
+    if not isinstance(budget.get("stop_at_target", False), bool):
+        raise ExperimentError(f"{origin}: [budget] stop_at_target is true or false, got {budget['stop_at_target']!r}")
     if "max_evals" in budget and "evals_per_dim" in budget:
         raise ExperimentError(f"{origin}: [budget] takes max_evals or evals_per_dim (evaluations per run, or per "
                               "run and dimension), not both")
@@ -245,7 +256,11 @@ def _build(data: dict, text: str, origin: str) -> Experiment:
         source=text,
         evals_per_dim=budget.get("evals_per_dim"),
         targets=targets,
+        stop_at_target=budget.get("stop_at_target", False),
     )
+    unknown_optimum = [p.label for p in exp.problems if exp.stop_at_target and p.build().optimum is None]
+    if unknown_optimum:
+        raise ExperimentError(f"{origin}: stop_at_target needs a known optimum; {', '.join(unknown_optimum)} has none")
     if exp.algorithms:  # validates the budget
         for dim in sorted({p.build().dim for p in exp.problems}):
             schedule(exp.algorithms[0].build(), exp.pop_size, exp.iterations, exp.max_evals_for(dim))
@@ -332,6 +347,7 @@ def run_spec(algorithm: AlgorithmSpec, problem: ProblemSpec, exp: Experiment, se
         **prob.spec(),
         "iterations": exp.iterations,
         "max_evals": exp.max_evals_for(prob.dim),
+        **({"stop_at": exp.stop_at(prob)} if exp.stop_at_target else {}),
         "pop_size": exp.pop_size,
         "seed": int(seed),
         "numerics": numerics.fingerprint(),

@@ -137,6 +137,7 @@ def minimize(
     pop_size: int = 30,
     dim: int | None = None,
     initial=None,
+    stop_at: float | None = None,
     **params,
 ) -> Result:
     """Run ``optimizer`` on ``problem`` once per seed, all seeds in one batch.
@@ -159,6 +160,9 @@ def minimize(
         Dimension for a named problem that accepts any (f1-f7).
     initial : array (k, D) or (R, k, D), optional
         Starting points for the initial population (see :func:`initialise`).
+    stop_at : float, optional
+        Stop a run when its best value reaches ``stop_at`` (e.g. f* + 1e-8): it is charged no more
+        evaluations; the batch ends when every run has stopped or spent its budget.
     **params
         Optimizer parameters overriding the defaults (``mutation=False``).
     """
@@ -170,7 +174,8 @@ def minimize(
     if not opt.supports(prob):
         raise ValueError(f"optimizer {name!r} does not support problem {prob.name!r}")
 
-    ctx = Context(prob, seeds, pop_size, T, max_evals, check_bounds=not type(opt).in_bounds, initial=initial)
+    ctx = Context(prob, seeds, pop_size, T, max_evals, check_bounds=not type(opt).in_bounds, initial=initial,
+                  stop_at=stop_at)
     R = len(seeds)
     trace = np.empty((R, T + 1))
     evals = np.empty((R, T + 1), dtype=np.int64)

@@ -240,7 +240,7 @@ class HHO(Optimizer):
         rabbit, jump, k = (np.ascontiguousarray(a) for a in (s.rabbit.pos, p.jump, p.k))
         lower, upper = (np.ascontiguousarray(np.broadcast_to(b, D), dtype=float) for b in (ctx.lower, ctx.upper))
         stays = np.zeros(R, dtype=bool)
-        deferred = self.reevaluate and ctx.max_evals is None and ctx.problem.deterministic
+        deferred = self.reevaluate and not ctx.budgeted and ctx.problem.deterministic
         again = np.zeros((R, N, 2), dtype=bool) if deferred else None  # X charged again for Y, for Z
         for i in range(N):
             if begins[i]:
