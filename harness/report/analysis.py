@@ -3,7 +3,8 @@
 :func:`analyse` turns a :class:`~harness.report.canonical.Dataset` (from a store or from
 ``results/``) into an :class:`Analysis`: the summary per (function, algorithm), the published
 values beside it, the ranks and Friedman test, the tests against a reference, the convergence
-curves and the fixed-target runtimes.
+curves, the fixed-target runtimes and, for a suite's problems, the runtime distributions pooled per
+dimension and function group.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import dataclasses
 import numpy as np
 import pandas as pd
 
-from harness.report import fixed_target, stats, tables
+from harness.report import fixed_target, groups, stats, tables
 from harness.report.canonical import Dataset
 
 DEFAULT_REFERENCE = "AEDBO"
@@ -38,6 +39,7 @@ class Analysis:
     run_counts: dict  # (algorithm, function) -> runs
     max_evals: dict  # (algorithm, function) -> most evaluations a run used
     evals_median: dict  # algorithm -> median evaluations per run
+    aggregates: list  # groups.Aggregate per (dimension, group, algorithm) of a suite's problems; else empty
 
     @property
     def algorithms(self) -> list[str]:
@@ -78,4 +80,5 @@ def analyse(dataset: Dataset, reference: str = DEFAULT_REFERENCE) -> Analysis:
         run_counts=counts,
         max_evals=top,
         evals_median={a: float(g.median()) for a, g in ok.groupby("algorithm", sort=False)["evals_used"]},
+        aggregates=groups.aggregate(runtimes, top, dataset.problems, algorithms),
     )

@@ -241,3 +241,36 @@ def expected_runtimes(erts: dict, ladder, functions, algorithms) -> Figure:
         _label(ax, fn, "target Δ = f − f*", "ERT (evaluations)")
     _legend(fig, colours)
     return fig
+
+
+def group_ecdfs(aggregates, algorithms) -> Figure:
+    """COCO's aggregated runtime ECDFs (:mod:`harness.report.groups`): one row per dimension, one panel per
+    function group and one for all functions; x = evaluations / D on a log axis."""
+    colours = palette(algorithms)
+    cells = list(dict.fromkeys((a.dim, a.group) for a in aggregates))
+    dims = list(dict.fromkeys(d for d, _ in cells))
+    ncols = max(sum(1 for d, _ in cells if d == dim) for dim in dims)
+    legend = LEGEND_ROW * math.ceil(len(algorithms) / _legend_columns(PANEL[0] * ncols, len(algorithms))) + 0.1
+    width, height = PANEL[0] * ncols, PANEL[1] * len(dims) + legend
+    fig = Figure(figsize=(width, height))
+    axes = fig.subplots(len(dims), ncols, squeeze=False, gridspec_kw={
+        "left": 0.75 / width, "right": 1 - 0.15 / width, "top": 1 - 0.35 / height, "bottom": (legend + 0.45) / height,
+        "wspace": 0.45, "hspace": 0.6})
+    for row, dim in enumerate(dims):
+        groups = [g for d, g in cells if d == dim]
+        for col, ax in enumerate(axes[row]):
+            if col >= len(groups):
+                ax.set_visible(False)
+                continue
+            mine = [a for a in aggregates if a.dim == dim and a.group == groups[col]]
+            for agg in mine:
+                colour = colours[agg.algorithm][0]
+                ax.step(agg.x, agg.y, where="post", color=colour, linewidth=1.2)
+                ax.plot(agg.x[-1:], agg.y[-1:], marker="x", color=colour, markersize=5)
+            ax.set_xscale("log")
+            ax.set_ylim(-0.02, 1.02)
+            n = len(mine[0].functions) if mine else 0
+            _label(ax, f"{groups[col]} ({n} f), {dim}-D", "evaluations / D", "fraction of (run, target)")
+            ax.title.set_fontsize("small")
+    _legend(fig, colours)
+    return fig

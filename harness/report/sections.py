@@ -32,11 +32,16 @@ def document(analysis: Analysis, *, against: Analysis | None = None, command: st
     if ds.meta["missing"]:
         blocks.append(Text(f"Missing (named by the experiment but not registered when the data were taken): "
                            f"{', '.join(ds.meta['missing'])}."))
-    blocks += _results(analysis) + _agreement(analysis) + _significance(analysis) + _rankings(analysis) + _convergence(analysis)
-    blocks += _fixed_target(analysis)
+    if analysis.aggregates:  # a suite: pooled views first, then the per-function statistics in one table each
+        blocks += _suite(analysis) + _significance(analysis) + _rankings(analysis) + _results(analysis)
+    else:
+        blocks += _results(analysis) + _agreement(analysis) + _significance(analysis) + _rankings(analysis)
+        blocks += _convergence(analysis) + _fixed_target(analysis)
     if against is not None:
         blocks += _against(analysis, against)
-    blocks += _details(analysis) + _reproducibility(analysis, command)
+    if not analysis.aggregates:
+        blocks += _details(analysis)
+    blocks += _reproducibility(analysis, command)
     latex = {"paper-table.tex": tables.latex(_paper_form(analysis), f"{ds.name}: statistics of the best value found",
                                              f"tab:{ds.name}")}
     return Report(ds.name, blocks, latex, timings(analysis))
@@ -44,7 +49,8 @@ def document(analysis: Analysis, *, against: Analysis | None = None, command: st
 
 def _setup(ds: Dataset) -> str:
     e = ds.meta["experiment"]
-    budget = "; ".join(f"{k.replace('_', ' ')} {v:,}" for k, v in (("iterations", e["iterations"]), ("max_evals", e["max_evals"])) if v)
+    budget = "; ".join(f"{k.replace('_', ' ')} {v:,}" for k, v in (("iterations", e["iterations"]), ("max_evals", e["max_evals"]),
+                                                                    ("evaluations per dimension", e.get("evals_per_dim"))) if v)
     ok = len(ds.ok())
     return (f"Seeds: {len(e['seeds'])} ({tables.seed_range(e['seeds'])}); population {e['pop_size']}; {budget}. "
             f"{ok:,} runs finished, {len(ds.runs) - ok:,} failed. Statistics are over the seeds, of the best value "
@@ -56,8 +62,11 @@ def _paper_form(a: Analysis) -> pd.DataFrame:
 
 
 def _results(a: Analysis) -> list:
-    blocks = [Heading("Results in the paper's form")]
+    blocks = [Heading("Results per function" if a.aggregates else "Results in the paper's form")]
     text = "Mean, std (ddof 1), median and best of the best value found, per function and algorithm."
+    if a.aggregates:
+        text += (" A BBOB function's value is its precision Δf = f − f_opt of each run's own instance (the run's "
+                 "seed), so the statistics are over instances.")
     if len(a.paper):
         text += (" Under our Mean and Std, the published value and log₁₀(ours / paper): 0 is agreement, "
                  "+3 means ours is a thousand times larger; — where the signs differ or a value is 0.")
@@ -214,6 +223,29 @@ def _fixed_target(a: Analysis) -> list:
     return blocks
 
 
+SUITE_BUDGETS = (10, 100)  # budgets × D tabulated beside the whole budget
+
+
+def _suite(a: Analysis) -> list:
+    """COCO's view of a suite: runtime ECDFs pooled per dimension and function group (:mod:`harness.report.groups`)."""
+    ladder, algs = a.dataset.ladder, a.algorithms
+    return [
+        Heading("Runtime distributions per function group"),
+        Text(f"COCO's aggregated view: for each dimension and function group, the fraction of (run, target) pairs "
+             f"reached within a budget of evaluations, x = evaluations / D, each function of the group weighing the "
+             f"same. Targets f_opt + Δ for Δ = 10^{math.log10(ladder[0]):g} … 10^{math.log10(ladder[-1]):g} "
+             f"({len(ladder)} targets); a run's runtime to a target is the evaluations it had used at the end of the "
+             f"first iteration that reached it. Unlike cocopp, no restarts are simulated from unsuccessful runs, so "
+             f"the curves end with the budget (×). Per-function convergence plots are left out for a suite; the "
+             f"per-function statistics follow, and the full traces are in the canonical data."),
+        Figure("ecdf-groups", "Runtime ECDFs pooled per function group (columns) and dimension (rows).",
+               lambda: figures.group_ecdfs(a.aggregates, algs)),
+        Text("Fraction of (run, target) pairs reached within " + ", ".join(f"{b}·D" for b in SUITE_BUDGETS)
+             + " evaluations and within the whole budget; the best of each row in bold:"),
+        Table(tables.group_fractions(a.aggregates, algs, SUITE_BUDGETS)),
+    ]
+
+
 def _against(a: Analysis, b: Analysis) -> list:
     """How this experiment's results compare with ``b``'s, function by function (a variant to its base)."""
     here, there = a.dataset, b.dataset
@@ -276,7 +308,9 @@ def _reproducibility(a: Analysis, command: str) -> list:
     blocks = [
         Heading("Reproducibility"),
         Text(f"Experiment {e['name']!r}; seeds {tables.seed_range(e['seeds'])}; population {e['pop_size']}; "
-             f"iterations {e['iterations']}; max_evals {e['max_evals']}; published values: {e['reference'] or 'none'}."),
+             f"iterations {e['iterations']}; max_evals {e['max_evals']}"
+             + (f" (evals_per_dim {e['evals_per_dim']})" if e.get("evals_per_dim") else "")
+             + f"; published values: {e['reference'] or 'none'}."),
         Text("Algorithms as run (the code version is part of every run's key in the store):"),
         Table(algorithms),
         Text("Package versions the runs recorded:"),

@@ -214,3 +214,20 @@ _TEX_PATTERN = re.compile("|".join(re.escape(k) for k in sorted(_TEX, key=len, r
 def _tex(text: str) -> str:
     """``text`` with LaTeX's special characters escaped and the report's symbols in math mode."""
     return _TEX_PATTERN.sub(lambda m: _TEX[m.group()], text)
+
+
+def group_fractions(aggregates, algorithms, at: tuple[float, ...] = ()) -> pd.DataFrame:
+    """The fraction of (run, target) pairs each algorithm reached, per (dimension, group): within budgets of
+    ``at`` × D and within its whole budget; the best of each row is marked ``**bold**``."""
+    cells: dict[tuple, dict[str, float]] = {}
+    for agg in aggregates:
+        for label, x in [*((f"{b:g}·D", b) for b in at), ("budget", None)]:
+            value = agg.final if x is None else float(agg.fraction([x])[0])
+            cells.setdefault((agg.dim, agg.group, label), {})[agg.algorithm] = value
+    rows = []
+    for key, values in cells.items():
+        best = max(values.values())
+        rows.append((key, [MISSING if a not in values else (f"**{values[a]:.2f}**" if values[a] == best
+                                                            else f"{values[a]:.2f}") for a in algorithms]))
+    index = pd.MultiIndex.from_tuples([r[0] for r in rows], names=["D", "group", "within"])
+    return pd.DataFrame([r[1] for r in rows], index=index, columns=list(algorithms))
