@@ -24,7 +24,7 @@ from problems import Function
 
 
 @dataclasses.dataclass(frozen=True)
-class RandomSearch(Optimizer):
+class PluginRandom(Optimizer):
     """Uniform random sampling; keeps nothing but what the harness records."""
 
     version = "1"
@@ -38,7 +38,7 @@ class RandomSearch(Optimizer):
 
 
 @dataclasses.dataclass(frozen=True)
-class Flaky(RandomSearch):
+class Flaky(PluginRandom):
     """Raises on two-dimensional problems, to show a failing run does not stop the others."""
 
     def step(self, ctx, state):
@@ -48,7 +48,7 @@ class Flaky(RandomSearch):
 
 
 @dataclasses.dataclass(frozen=True)
-class Killer(RandomSearch):
+class Killer(PluginRandom):
     """Kills its own worker process (SIGKILL) at iteration 3 on two-dimensional problems."""
 
     def step(self, ctx, state):
@@ -86,7 +86,7 @@ BROKEN_SUITE = {"tiny_junk": _not_a_problem}
 
 ENTRY_POINTS = """
 [beetlebench.optimizers]
-RandomSearch = tinyplug:RandomSearch
+PluginRandom = tinyplug:PluginRandom
 Flaky = tinyplug:Flaky
 Killer = tinyplug:Killer
 Ghost = tinyplug_missing_module:Nothing

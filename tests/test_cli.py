@@ -110,15 +110,15 @@ def test_list_names_optimizers_problems_and_experiments(capsys):
 
 def test_a_plugin_runs_through_minimize_and_the_cli(tmp_path, plugin_site):
     code = ("from harness import minimize; import optimizers; "
-            "r = minimize('RandomSearch', 'f1', seeds=range(3), iterations=5, pop_size=10); "
-            "print(r.evals_used.tolist(), optimizers.entry('RandomSearch').origin)")
+            "r = minimize('PluginRandom', 'f1', seeds=range(3), iterations=5, pop_size=10); "
+            "print(r.evals_used.tolist(), optimizers.entry('PluginRandom').origin)")
     proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=cli_env(plugin_site),
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
-    assert "[60, 60, 60] plugin tinyplug:RandomSearch" in proc.stdout
+    assert "[60, 60, 60] plugin tinyplug:PluginRandom" in proc.stdout
     listing = run_cli("list", "optimizers", cwd=tmp_path, extra_path=plugin_site, check=0).stdout
-    assert "RandomSearch" in listing and "BROKEN PLUGIN" in listing and "tinyplug_missing_module" in listing
-    exp = write_experiment(tmp_path / "p.toml", ["RandomSearch", "Flaky"], ["f1", "f8"], seeds=range(2), iterations=5)
+    assert "PluginRandom" in listing and "BROKEN PLUGIN" in listing and "tinyplug_missing_module" in listing
+    exp = write_experiment(tmp_path / "p.toml", ["PluginRandom", "Flaky"], ["f1", "f8"], seeds=range(2), iterations=5)
     store = tmp_path / "p.sqlite"
     proc = run_cli("run", exp, "--store", store, "--no-progress", cwd=tmp_path, extra_path=plugin_site, check=1)
     assert "8 runs: 6 ok, 2 failed" in proc.stdout and "flaky plugin gives up in 2-D" in proc.stdout

@@ -205,3 +205,44 @@ def test_the_rows_are_the_ones_cocoex_logger_writes(tmp_path, monkeypatch):
         assert [e for e, _ in rows] == [e for e, _ in logged[ext]], ext
         assert np.allclose([v for _, v in rows], [v for _, v in logged[ext]], rtol=1e-9, atol=0), ext
     assert len(logged[".dat"]) > 100 and logged[".dat"][-2][1] < 1e-8  # many targets, down past the precision
+
+
+def _first_reached(evals, delta, targets):
+    """The evaluations at which ``delta`` first reached each target (nan: never)."""
+    at = [np.flatnonzero(delta <= t) for t in targets]
+    return np.array([evals[i[0]] if len(i) else np.nan for i in at], dtype=float)
+
+
+def check_cocopp_reads(runs, meta, folder):
+    """Export into ``folder``, read with cocopp's DataSetList and compare with ``runs``: instances,
+    evaluations used, final Δf, the evaluations each target was first reached at (.dat) and the Δf at
+    each budget (.tdat). Returns the DataSetList."""
+    import cocopp  # tries the online data archive on import; without network it warns and goes on
+
+    written = coco.write(runs, meta, folder)
+    # the .info files themselves, not their folder: with a folder, cocopp looks its name up in the archive
+    sets = cocopp.pproc.DataSetList([str(p) for p in written])
+    ours = _ours(runs, meta)
+    by_set = {}
+    for (alg, fid, dim, instance), of_instance in ours.items():
+        by_set.setdefault((alg, fid, dim), []).extend((instance, *run) for run in of_instance)
+    assert sorted((ds.algId, ds.funcId, ds.dim) for ds in sets) == sorted(by_set)
+    targets = 10.0 ** np.arange(2, -9, -1)
+    for ds in sets:
+        mine = by_set[ds.algId, ds.funcId, ds.dim]
+        assert ds.instancenumbers == [m[0] for m in mine]
+        assert ds.readmaxevals == [m[1] for m in mine]
+        assert np.array_equal(ds.finalfunvals, [m[2] for m in mine])
+        expected = np.array([_first_reached(m[3], m[4], targets) for m in mine]).T
+        assert np.array_equal(ds.detEvals(targets), expected, equal_nan=True)
+        rows = [np.array(coco.budget_rows(m[3], m[4], m[1], ds.dim)) for m in mine]  # as cocoex's (above)
+        for budget, *values in ds.funvals:  # before the first iteration's record: the opening row
+            known = [r[r[:, 0] <= budget, 1] for r in rows]
+            assert values == [k[-1] if len(k) else coco.OPENING for k in known]
+    return sets
+
+
+def test_cocopp_reads_the_runs_evaluations_and_delta_f(bbob_stored):
+    root, exp, store, dataset = bbob_stored
+    sets = check_cocopp_reads(iohprofiler.runs_of(exp, dataset, store), dataset.meta, root / "coco")
+    assert len(sets) == 4  # two algorithms x two functions, all in 5-D

@@ -22,7 +22,7 @@ def test_a_problem_plugin_and_a_suite_run_in_an_experiment_file(tmp_path, plugin
     toml = tmp_path / "plug.toml"
     toml.write_text('name = "plug"\nseeds = [0, 1]\npop_size = 10\n'
                     'problems = ["bowl", {suite = "tinysuite", dims = [2, 4]}]\n'
-                    '[budget]\nevals_per_dim = 50\n[[algorithms]]\nname = "PSO"\n[[algorithms]]\nname = "RandomSearch"\n')
+                    '[budget]\nevals_per_dim = 50\n[[algorithms]]\nname = "PSO"\n[[algorithms]]\nname = "PluginRandom"\n')
     store = tmp_path / "plug.sqlite"
     proc = run_cli("run", toml, "--store", store, "--no-progress", cwd=tmp_path, extra_path=plugin_site, check=0)
     assert "20 runs: 20 ok, 0 failed" in proc.stdout
