@@ -246,3 +246,16 @@ def test_cocopp_reads_the_runs_evaluations_and_delta_f(bbob_stored):
     root, exp, store, dataset = bbob_stored
     sets = check_cocopp_reads(iohprofiler.runs_of(exp, dataset, store), dataset.meta, root / "coco")
     assert len(sets) == 4  # two algorithms x two functions, all in 5-D
+
+
+@pytest.mark.slow
+def test_cocopp_main_processes_the_export(bbob_stored):
+    """The whole post-processing (figures, tables, HTML) of one algorithm, offline: about 15 s."""
+    import cocopp
+
+    root, exp, store, dataset = bbob_stored
+    runs = iohprofiler.runs_of(exp, dataset, store)
+    coco.write(runs[runs["algorithm"] == "DBO"], dataset.meta, root / "coco-main")
+    cocopp.main(["-o", str(root / "pp"), str(root / "coco-main" / "DBO")])
+    (page,) = (root / "pp").glob("*/index.html")
+    assert "DBO" in page.read_text()
