@@ -16,14 +16,14 @@ iohinspector = pytest.importorskip("iohinspector")
 cocoex = pytest.importorskip("cocoex")
 
 try:
-    import problems.bbob  # noqa: F401
+    from problems.bbob import instance_data, parse  # noqa: F401
     BBOB = ', {name = "bbob_f001", dim = 5}, "bbob_f010_i03_d05"'
-except ImportError:
+except ImportError:  # problems.bbob is being written
     BBOB = ""
 
 EXPERIMENT = """name = "exports"
 description = "test exports"
-seeds = {{ start = 0, count = 4 }}
+seeds = {{ start = 1, count = 4 }}  # COCO's instances, which a BBOB family's seeds are, start at 1
 pop_size = 8
 problems = [{problems}]
 
@@ -58,7 +58,8 @@ def stored(tmp_path_factory):
 @pytest.fixture(scope="module")
 def bbob_stored(tmp_path_factory):
     """The BBOB problems alone: what the COCO export takes."""
-    pytest.importorskip("problems.bbob")
+    if not BBOB:
+        pytest.skip("problems.bbob (parse, instance_data) is not there yet")
     root = tmp_path_factory.mktemp("coco")
     exp = _experiment(root / "bbob.toml", BBOB.lstrip(", "))
     store = root / "runs.sqlite"
@@ -130,7 +131,7 @@ def test_the_index_is_the_one_ioh_writes(stored):
     assert index["algorithm"] == {"name": "DBO", "info": "DBO version 1"}
     (scenario,) = index["scenarios"]
     assert scenario["dimension"] == 30 and scenario["path"] == "data_f1_f1/IOHprofiler_f1_DIM30.dat"
-    assert [r["seed"] for r in scenario["runs"]] == [0, 1, 2, 3] and {r["instance"] for r in scenario["runs"]} == {1}
+    assert [r["seed"] for r in scenario["runs"]] == [1, 2, 3, 4] and {r["instance"] for r in scenario["runs"]} == {1}
     assert all(len(r["best"]["x"]) == 30 for r in scenario["runs"])
     blocks = (folder / "DBO" / scenario["path"]).read_text().split("evaluations raw_y\n")
     assert blocks[0] == "" and len(blocks) == 5 and all(b.startswith("1 inf\n") for b in blocks[1:])

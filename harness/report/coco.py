@@ -113,7 +113,7 @@ def block(rows: list[tuple[int, float]], fopt: float) -> str:
 
 def fopt(problem: iohprofiler.Exported, seed: int) -> float:
     """f_opt of the BBOB instance a run of ``problem`` with ``seed`` evaluated."""
-    return float(iohprofiler.bbob.instance_data(problem.fid, problem.instance_of(seed), problem.dim).fopt)
+    return float(iohprofiler.instance_data(problem.fid, problem.instance_of(seed), problem.dim).fopt)
 
 
 def write(runs: pd.DataFrame, meta: dict, folder: Path) -> list[Path]:

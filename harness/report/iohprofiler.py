@@ -46,9 +46,9 @@ from harness.report.canonical import collect
 from harness.run.store import Store
 
 try:
-    from problems import bbob
+    from problems.bbob import instance_data, parse
 except ImportError:  # problems.bbob is being written; until it lands, its names are parsed here
-    bbob = None
+    instance_data = parse = None
 
 VERSION = "0.4.2"  # the ioh whose output this mirrors
 COLUMNS = ("evaluations", "raw_y")
@@ -60,8 +60,8 @@ _FAMILY, _FIXED = re.compile(r"bbob_f(\d{3})"), re.compile(r"bbob_f(\d{3})_i(\d{
 
 def parse_bbob(name: str) -> tuple[int, int | None, int | None] | None:
     """``(function, instance or None, dim or None)`` of a BBOB problem's registered name, else None."""
-    if bbob is not None:
-        return bbob.parse(name)
+    if parse is not None:
+        return parse(name)
     if m := _FIXED.fullmatch(name):
         return int(m[1]), int(m[2]), int(m[3])
     if m := _FAMILY.fullmatch(name):
