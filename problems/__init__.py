@@ -8,6 +8,7 @@
 
 from . import classical  # noqa: F401  (registers f1-f15 and f12-authors)
 from . import shifted  # noqa: F401  (registers f1-shifted ... f7-shifted)
+from . import bbob  # noqa: F401
 from .base import Function, Problem
 from .registry import (ProblemInfo, ProblemPluginError, UnknownProblemError, available, broken_plugins, describe,
                        get, register, register_suite, suite, suites)
