@@ -11,15 +11,12 @@ import pytest
 from harness.report import canonical, coco, iohprofiler
 from harness.run import execute, experiment
 from harness.run.store import Store
+from problems.bbob import instance_data
 
 iohinspector = pytest.importorskip("iohinspector")
 cocoex = pytest.importorskip("cocoex")
 
-try:
-    from problems.bbob import instance_data, parse  # noqa: F401
-    BBOB = ', {name = "bbob_f001", dim = 5}, "bbob_f010_i03_d05"'
-except ImportError:  # problems.bbob is being written
-    BBOB = ""
+BBOB = '{name = "bbob_f001", dim = 5}, "bbob_f010_i03_d05"'
 
 EXPERIMENT = """name = "exports"
 description = "test exports"
@@ -45,9 +42,9 @@ def _experiment(path, problems):
 
 @pytest.fixture(scope="module")
 def stored(tmp_path_factory):
-    """Two algorithms, four seeds, on f1, f5 in 5-D and (once problems.bbob exists) two BBOB problems."""
+    """Two algorithms, four seeds, on f1, f5 in 5-D, BBOB's f1 (the family) and f10 (instance 3)."""
     root = tmp_path_factory.mktemp("exports")
-    exp = _experiment(root / "exports.toml", '"f1", {name = "f5", dim = 5}' + BBOB)
+    exp = _experiment(root / "exports.toml", '"f1", {name = "f5", dim = 5}, ' + BBOB)
     store = root / "runs.sqlite"
     with Store(store) as s:
         execute.run(exp, s, workers=1, progress=False)
@@ -58,10 +55,8 @@ def stored(tmp_path_factory):
 @pytest.fixture(scope="module")
 def bbob_stored(tmp_path_factory):
     """The BBOB problems alone: what the COCO export takes."""
-    if not BBOB:
-        pytest.skip("problems.bbob (parse, instance_data) is not there yet")
     root = tmp_path_factory.mktemp("coco")
-    exp = _experiment(root / "bbob.toml", BBOB.lstrip(", "))
+    exp = _experiment(root / "bbob.toml", BBOB)
     store = root / "runs.sqlite"
     with Store(store) as s:
         execute.run(exp, s, workers=1, progress=False)
@@ -95,7 +90,8 @@ def test_iohinspector_reads_every_run_with_our_evaluations_and_best_values(store
     root, exp, store, dataset = stored
     runs = iohprofiler.runs_of(exp, dataset, store)
     written = iohprofiler.write(runs, dataset.meta, root / "ioh")
-    assert {p.name for p in written} >= {"IOHprofiler_f1_f1.json", "IOHprofiler_f2_f5_5.json"}
+    assert sorted({p.name for p in written}) == ["IOHprofiler_f10_Ellipsoid.json", "IOHprofiler_f1_Sphere.json",
+                                                 "IOHprofiler_f1_f1.json", "IOHprofiler_f2_f5_5.json"]
     manager = _load(root / "ioh")
     overview = manager.overview.sort("data_id")
     ours = _ours(runs, dataset.meta)
@@ -117,7 +113,14 @@ def test_iohinspector_reads_every_run_with_our_evaluations_and_best_values(store
             kept = np.concatenate([[0], np.flatnonzero(trace[1:] < trace[:-1]) + 1])
             assert np.array_equal(x[1:len(kept) + 1], evals[kept]) and np.array_equal(y[1:len(kept) + 1], trace[kept])
             assert len(x) == len(kept) + 1 + (evals[kept[-1]] != used)
-    assert set(overview["suite"]) == {"beetlebench"} | ({"BBOB"} if BBOB else set())
+    instances = {}
+    for row in overview.iter_rows(named=True):
+        instances.setdefault((row["suite"], row["function_id"]), set()).add(row["instance"])
+    assert instances == {("beetlebench", 1): {1}, ("beetlebench", 2): {1}, ("BBOB", 1): {1, 2, 3, 4}, ("BBOB", 10): {3}}
+    # BBOB values are f - f_opt: a fixed instance's stored f less its optimum
+    fixed = runs[runs["function"] == "bbob_f010_i03_d05"].sort_values(["algorithm", "seed"])
+    loaded_fixed = overview.filter(overview["function_id"] == 10).sort(["algorithm_name", "run_id"])["best_y"]
+    assert np.allclose(loaded_fixed, fixed["best_f"] - instance_data(10, 3, 5).optimum, rtol=1e-12, atol=0)
 
 
 def test_the_index_is_the_one_ioh_writes(stored):
@@ -159,6 +162,7 @@ def test_bbob_names_give_the_function_and_instance():
     plain, family, fixed = iohprofiler.exported(meta).values()
     assert (plain.fid, plain.suite, plain.instance_of(7), float(plain.values(3.5))) == (1, "beetlebench", 1, 3.5)
     assert (family.fid, family.suite, family.instance_of(7), float(family.values(3.5))) == (10, "BBOB", 7, 3.5)
+    assert family.name == fixed.name == "Ellipsoid" and plain.name == "f1"
     assert (fixed.fid, fixed.instance_of(7), float(fixed.values(57.7))) == (10, 3, pytest.approx(0.5))
     assert float(fixed.values(57.2 - 1e-13)) == 0.0  # never below the optimum, as COCO's logger
 
@@ -258,5 +262,6 @@ def test_cocopp_main_processes_the_export(bbob_stored):
     runs = iohprofiler.runs_of(exp, dataset, store)
     coco.write(runs[runs["algorithm"] == "DBO"], dataset.meta, root / "coco-main")
     cocopp.main(["-o", str(root / "pp"), str(root / "coco-main" / "DBO")])
-    (page,) = (root / "pp").glob("*/index.html")
-    assert "DBO" in page.read_text()
+    (page,) = (root / "pp").glob("DBO_*/index1.html")  # the folder is named by the algorithm and the time
+    assert page.parent.name in (root / "pp" / "index.html").read_text()
+    assert {"ppfigdim_f001.svg", "ppfigdim_f010.svg", "pptable.html"} <= {p.name for p in page.parent.iterdir()}

@@ -34,8 +34,9 @@ logger writes for an infinite f.
 
 Only BBOB problems are exported (``bbob_fFFF``, whose instance is each run's seed, and
 ``bbob_fFFF_iII_dDD``, a fixed instance): Δf = f − f_opt is the family's stored value and a fixed
-instance's value minus its optimum (:class:`harness.report.iohprofiler.Exported`); f_opt is the
-instance's, from :func:`problems.bbob.instance_data`.
+instance's value minus its optimum (:class:`harness.report.iohprofiler.Exported`); Fopt, and f = Δf +
+Fopt, are the instance's, from :func:`problems.bbob.instance_data` (its ``optimum``, COCO's
+``best_value``, which the logger prints as Fopt).
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ import pandas as pd
 
 from harness.report import iohprofiler
 from harness.report.tables import seed_range
+from problems.bbob import instance_data, parse
 
 COCO_VERSION = "2.8.2"  # the cocoex whose output this mirrors
 DATA_FORMAT = "bbob-new2"
@@ -61,7 +63,7 @@ HEADER = ("% f evaluations | g evaluations | best noise-free fitness - Fopt ({fo
 
 def check(meta: dict) -> None:
     """A ValueError naming the experiment's problems that are not BBOB problems."""
-    other = [p["label"] for p in meta["problems"] if iohprofiler.parse_bbob(p["name"]) is None]
+    other = [p["label"] for p in meta["problems"] if parse(p["name"]) is None]
     if other:
         raise ValueError(f"COCO's format holds BBOB problems only (bbob_fFFF, bbob_fFFF_iII_dDD); "
                          f"{', '.join(other)} {'is' if len(other) == 1 else 'are'} not one "
@@ -112,8 +114,9 @@ def block(rows: list[tuple[int, float]], fopt: float) -> str:
 
 
 def fopt(problem: iohprofiler.Exported, seed: int) -> float:
-    """f_opt of the BBOB instance a run of ``problem`` with ``seed`` evaluated."""
-    return float(iohprofiler.instance_data(problem.fid, problem.instance_of(seed), problem.dim).fopt)
+    """The optimum the logger prints as Fopt for the BBOB instance a run of ``problem`` with ``seed``
+    evaluated: COCO's ``best_value``, f_opt for every function but f20 (about 2e-15 above it there)."""
+    return float(instance_data(problem.fid, problem.instance_of(seed), problem.dim).optimum)
 
 
 def write(runs: pd.DataFrame, meta: dict, folder: Path) -> list[Path]:

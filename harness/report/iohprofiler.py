@@ -22,9 +22,10 @@ iohinspector's alignment itself gives a budget before a run's first row.
 Values and ids, as ioh writes them:
 
 - BBOB problems (``bbob_fFFF``: the instance is each run's seed; ``bbob_fFFF_iII_dDD``: a fixed
-  instance): suite ``BBOB``, the BBOB function id, the run's instance, and ``raw_y`` = f − f_opt (ioh's
-  BBOB problems log the value before f_opt is added). The family stores f − f_opt already (its optimum
-  is 0); a fixed instance stores f, and its optimum f_opt is subtracted.
+  instance; :func:`problems.bbob.parse`): suite ``BBOB``, the BBOB function id and COCO's name of it
+  (``IOHprofiler_f10_Ellipsoid.json``), the run's instance, and ``raw_y`` = f − f_opt (ioh's BBOB
+  problems log the value before f_opt is added). The family stores f − f_opt already (its optimum is 0);
+  a fixed instance stores f, and its optimum f_opt is subtracted.
 - Other problems: suite ``beetlebench``, the problem's position in the experiment (1-based), instance 1
   (the seeds vary the algorithm, not the problem), and the value itself.
 
@@ -44,29 +45,12 @@ import pandas as pd
 
 from harness.report.canonical import collect
 from harness.run.store import Store
-
-try:
-    from problems.bbob import instance_data, parse
-except ImportError:  # problems.bbob is being written; until it lands, its names are parsed here
-    instance_data = parse = None
+from problems.bbob import FUNCTIONS, parse
 
 VERSION = "0.4.2"  # the ioh whose output this mirrors
 COLUMNS = ("evaluations", "raw_y")
 SUITE, BBOB_SUITE = "beetlebench", "BBOB"
 OPENING = float("inf")  # the value before the first iteration's record (see the module docstring)
-
-_FAMILY, _FIXED = re.compile(r"bbob_f(\d{3})"), re.compile(r"bbob_f(\d{3})_i(\d{2,})_d(\d{2,})")
-
-
-def parse_bbob(name: str) -> tuple[int, int | None, int | None] | None:
-    """``(function, instance or None, dim or None)`` of a BBOB problem's registered name, else None."""
-    if parse is not None:
-        return parse(name)
-    if m := _FIXED.fullmatch(name):
-        return int(m[1]), int(m[2]), int(m[3])
-    if m := _FAMILY.fullmatch(name):
-        return int(m[1]), None, None
-    return None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -95,13 +79,13 @@ def exported(meta: dict) -> dict[str, Exported]:
     """``{problem label: Exported}`` for the problems of a canonical dataset's ``meta``."""
     out = {}
     for position, p in enumerate(meta["problems"], start=1):
-        parsed = parse_bbob(p["name"])
+        parsed = parse(p["name"])
         if parsed is None:
             out[p["label"]] = Exported(position, file_name(p["label"]), SUITE, p["dim"], 1, 0.0, False)
         else:
             function, instance, _ = parsed
-            out[p["label"]] = Exported(function, f"bbob_f{function:03d}", BBOB_SUITE, p["dim"], instance,
-                                       float(p["optimum"] or 0.0), True)
+            out[p["label"]] = Exported(function, file_name(FUNCTIONS[function]), BBOB_SUITE, p["dim"], instance,
+                                       float(p["optimum"]), True)
     return out
 
 
