@@ -21,7 +21,7 @@ from pathlib import Path
 import optimizers
 import problems
 from harness import bench, report
-from harness.report import canonical, export, iohprofiler
+from harness.report import canonical, coco, export, iohprofiler
 from harness.run import execute, executors, numerics
 from harness.run import experiment as experiments
 from harness.run.numerics import NumericsError
@@ -52,7 +52,7 @@ TRAJECTORY_ONLY = {"controllers": "--controllers", "duration": "--duration", "it
                    "pop_size": "--pop-size", "horizon": "--horizon", "start": "--start",
                    "no_reference": "--no-reference", "warm_start": "--warm-start"}
 BENCHMARK_RUN_ONLY = {"scheduler": "--scheduler", "dask_local": "--dask-local", "shard": "--shard"}
-BENCHMARK_REPORT_ONLY = {"reference": "--reference", "against": "--against", "iohprofiler": "--iohprofiler"}
+BENCHMARK_REPORT_ONLY = {"reference": "--reference", "against": "--against", "iohprofiler": "--iohprofiler", "coco": "--coco"}
 
 
 def main(argv=None) -> int:
@@ -199,7 +199,9 @@ def _benchmark_report_options(p) -> None:
     g.add_argument("--against", metavar="EXPERIMENT",
                    help="compare with another experiment's results, function by function (e.g. paper-table2)")
     g.add_argument("--iohprofiler", type=Path, metavar="DIR",
-                   help="also export the runs in IOHprofiler's format into DIR, for IOHanalyzer")
+                   help="also export the runs in IOHprofiler's format into DIR, for IOHanalyzer and iohinspector")
+    g.add_argument("--coco", type=Path, metavar="DIR",
+                   help="also export the runs in COCO's data format into DIR, for cocopp (BBOB problems only)")
 
 
 def _trajectory_options(p, group: bool = False) -> None:
@@ -386,6 +388,8 @@ def cmd_report(args) -> int:
     exp = _experiment(args)
     dataset, origin = canonical.load(exp, args.store, source=args.data, root=args.results, seeds=bool(args.seeds))
     from_store = origin.startswith("store")
+    if args.coco:
+        coco.check(dataset.meta)  # before anything is written: COCO's format holds BBOB problems only
     _write_canonical(args, exp.name, dataset, origin, canonical.write)
     other = None
     if args.against:
@@ -401,11 +405,12 @@ def cmd_report(args) -> int:
     out = args.out or Path("reports") / exp.name
     written = report.write(document, out)
     print(f"{exp.name}: {len(dataset.runs)} runs from {origin}; {len(written)} files written to {out}", file=sys.stderr)
-    if args.iohprofiler:
+    if args.iohprofiler or args.coco:
         runs = iohprofiler.runs_of(exp, dataset, args.store if from_store else None)
-        info = iohprofiler.write(runs, dataset.meta, args.iohprofiler)
-        print(f"IOHprofiler data of {len(runs)} runs ({len(info)} .info files) written to {args.iohprofiler}",
-              file=sys.stderr)
+    for folder, exporter, what in ((args.iohprofiler, iohprofiler, "IOHprofiler"), (args.coco, coco, "COCO")):
+        if folder:
+            files = exporter.write(runs, dataset.meta, folder)
+            print(f"{what} data of {len(runs)} runs ({len(files)} index files) written to {folder}", file=sys.stderr)
     return 0
 
 

@@ -1,6 +1,7 @@
 """Reports end to end: from a store and from the canonical data, byte-identical Markdown, valid figures,
 the paper's published values, LaTeX, HTML, the comparison with another experiment, IOHprofiler export."""
 
+import json
 import re
 import xml.etree.ElementTree as ET
 
@@ -143,22 +144,15 @@ def test_against_another_experiment_pairs_a_variant_with_its_base(built):
     assert "mean rank here (1 functions)" in text
 
 
-def test_iohprofiler_export_is_what_iohanalyzer_reads(built, runs):
+def test_the_report_command_exports_iohprofiler_data(built, runs):
+    """`report --iohprofiler DIR` writes ioh's JSON index beside the .dat files (their content is checked
+    against iohinspector in tests/test_iohprofiler.py)."""
     root, _, _, _ = runs
-    folder = root / "ioh" / "DBO-S0_1"
-    info = (folder / "IOHprofiler_f1_f1.info").read_text().splitlines()
-    assert info[0].startswith('suite = "beetlebench", funcId = 1, funcName = "f1", DIM = 30, maximization = "F", algId = "DBO-S0.1"')
-    assert info[1].startswith("%")
-    data, *records = [x.strip() for x in info[2].split(",")]
-    assert data == "data_f1_f1/IOHprofiler_f1_DIM30.dat" and len(records) == 6
-    assert all(re.fullmatch(r"1:\d+\|\S+", r) for r in records)
-    blocks = (folder / data).read_text().split(iohprofiler.HEADER + "\n")[1:]
-    assert len(blocks) == 6
-    for block, record in zip(blocks, records):
-        rows = np.array([[float(v) for v in line.split()] for line in block.strip().splitlines()])
-        assert np.all(np.diff(rows[:, 0]) > 0) and np.all(np.diff(rows[:, 1]) < 0)
-        evals, best = record.split(":")[1].split("|")
-        assert rows[-1, 0] == int(evals) and rows[-1, 1] == float(best)
+    index = json.loads((root / "ioh" / "DBO-S0_1" / "IOHprofiler_f1_f1.json").read_text())
+    assert index["suite"] == "beetlebench" and index["function_id"] == 1 and index["algorithm"]["name"] == "DBO-S0.1"
+    (scenario,) = index["scenarios"]
+    assert scenario["dimension"] == 30 and len(scenario["runs"]) == 6
+    assert (root / "ioh" / "DBO-S0_1" / scenario["path"]).is_file()
 
 
 def test_a_report_needs_runs_from_somewhere(runs, tmp_path, capsys):
