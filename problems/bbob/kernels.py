@@ -468,6 +468,14 @@ def _fresh(x):
     return np.ascontiguousarray(x, dtype=np.float64)
 
 
+def _rowwise(x, c):
+    """x as a fresh array and c, one value per entry of its last axis."""
+    x = _fresh(x)
+    if c.shape != x.shape[-1:] or c.dtype != np.float64 or not c.flags.c_contiguous:
+        raise ValueError(f"expected a contiguous float64 vector of shape {x.shape[-1:]}, got {c.dtype} {c.shape}")
+    return x, c
+
+
 def _compiled_map(loop, fast, slow):
     def run(x):
         out = np.empty_like(x)
@@ -597,11 +605,11 @@ def _path(name, sin, cos, tosz, tosz_libm, tasy, power, penalty, weierstrass, ka
 
     def tasy_(x, c):
         """T_asy elementwise, c (D,) = beta (i-1)/(D-1) <= 1/2 along the last axis (RR-6829 Sec. 0.2)."""
-        return tasy(_fresh(x), c)
+        return tasy(*_rowwise(x, c))
 
     def power_(x, e):
         """x^e for x >= 0, e (D,) along the last axis, |e| <= 6."""
-        return power(_fresh(x), e)
+        return power(*_rowwise(x, e))
 
     def penalty_(x):
         """f_pen(x) = sum_i max(0, |x_i| - 5)^2 over the last axis, in order (RR-6829 Sec. 0.2)."""
