@@ -2,8 +2,9 @@
 
 It owns the canonical data (``results/NAME``: compact, committed, rebuildable reports), the
 statistics (Wilcoxon–Holm, Vargha–Delaney A, Friedman–Nemenyi), the tables, the figures, the
-fixed-target views (ECDF, ERT), the agreement with published values, the exporters (IOHprofiler) and
-the report builder (:func:`analyse` → :func:`document` → :func:`write`).
+fixed-target views (ECDF, ERT) and COCO's views pooled per function group, the agreement with published
+values, the exporters (tidy tables; IOHprofiler's JSON-indexed format for IOHanalyzer and iohinspector;
+COCO's data format for cocopp) and the report builder (:func:`analyse` → :func:`document` → :func:`write`).
 
 May import: :mod:`harness.run` (the store and the experiment types), :mod:`problems`,
 :mod:`optimizers`. Never :mod:`harness.trajectory`, :mod:`harness.bench` or :mod:`harness.cli`.
