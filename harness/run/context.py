@@ -227,8 +227,11 @@ class Context:
         return in_budget if active is None else active & in_budget
 
     def _values(self, points: np.ndarray) -> np.ndarray:
-        """The problem's values of ``points`` (R', n, D), one per point (checked)."""
-        F = np.asarray(self.problem(points), dtype=float)
+        """The problem's values of ``points`` (R', n, D), one per point (checked). Overflow and invalid
+        operations are not warned about: their inf and NaN values are counted (``nonfinite``) and read
+        as +inf, which is how the harness handles them."""
+        with np.errstate(over="ignore", invalid="ignore"):
+            F = np.asarray(self.problem(points), dtype=float)
         if F.shape != points.shape[:2]:
             raise ObjectiveError(
                 f"problem {self.problem.name!r} returned shape {F.shape} for points {points.shape}; "
