@@ -218,7 +218,8 @@ def _tex(text: str) -> str:
 
 def group_fractions(aggregates, algorithms, at: tuple[float, ...] = ()) -> pd.DataFrame:
     """The fraction of (run, target) pairs each algorithm reached, per (dimension, group): within budgets of
-    ``at`` × D and within its whole budget; the best of each row is marked ``**bold**``."""
+    ``at`` × D and within its whole budget; the best of each row as shown (two decimals) is marked
+    ``**bold**``, every algorithm that shows it, unless it is 0.00."""
     cells: dict[tuple, dict[str, float]] = {}
     for agg in aggregates:
         for label, x in [*((f"{b:g}·D", b) for b in at), ("budget", None)]:
@@ -226,8 +227,11 @@ def group_fractions(aggregates, algorithms, at: tuple[float, ...] = ()) -> pd.Da
             cells.setdefault((agg.dim, agg.group, label), {})[agg.algorithm] = value
     rows = []
     for key, values in cells.items():
-        best = max(values.values())
-        rows.append((key, [MISSING if a not in values else (f"**{values[a]:.2f}**" if values[a] == best
-                                                            else f"{values[a]:.2f}") for a in algorithms]))
+        shown = {a: f"{v:.2f}" for a, v in values.items()}
+        best = shown[max(values, key=values.get)]
+        if float(best) == 0:
+            best = None  # nobody reached anything that shows: no bold
+        rows.append((key, [MISSING if a not in shown else (f"**{shown[a]}**" if shown[a] == best else shown[a])
+                           for a in algorithms]))
     index = pd.MultiIndex.from_tuples([r[0] for r in rows], names=["D", "group", "within"])
     return pd.DataFrame([r[1] for r in rows], index=index, columns=list(algorithms))
