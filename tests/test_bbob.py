@@ -101,6 +101,24 @@ def test_delta_f_is_f_minus_fopt_without_its_rounding(coco_values):
         assert np.all(np.abs(delta[:, 6]) < 1e-13)  # at the optimum (f20: its 2e-15)
 
 
+def test_far_outside_the_box_and_on_exact_coordinates_as_cocoex():
+    """Points at 30 to 1e40 (T_osz and T_asy overflow: COCO's value is then inf), 1e-200, and points whose
+    coordinates equal x_opt's (T_osz of 0): cocoex's values, infinities included."""
+    rng = np.random.default_rng(24)
+    suite = cocoex.Suite("bbob", "instances: 1-3", "dimensions: 2,5,20")
+    for problem in suite:
+        f, dim, instance = problem.id_function, problem.dimension, problem.id_instance
+        data = bbob.instance_data(f, instance, dim)
+        X = np.vstack([rng.uniform(-1, 1, (6, dim)) * np.array([[30.0], [1e3], [1e8], [1e20], [1e40], [1e-200]]),
+                       np.where(np.arange(dim) % 2 == 0, data.xopt, rng.uniform(-5, 5, dim))])
+        with np.errstate(all="ignore"):
+            reference = np.array([problem(x) for x in X])
+            ours = BBOB(f, dim, instance)(X)
+        finite = np.isfinite(reference)
+        np.testing.assert_array_equal(ours[~finite], reference[~finite], err_msg=f"f{f} D={dim} i{instance}")
+        assert close(ours[finite], reference[finite], data.fopt).all(), (f, dim, instance, ours, reference)
+
+
 def _unif_by_hand(n, seed):
     """bbob2009_unif transcribed in plain Python: Park-Miller by Schrage's method, a 32-entry shuffle."""
     state, table = max(abs(seed), 1), [0] * 32

@@ -150,9 +150,18 @@ class BBOB(Problem):
         if not self.pointwise and (X.ndim < 2 or X.shape[0] != runs):
             raise ValueError(f"{self.name} is bound to {runs} runs (instances {list(self.instances)}): it evaluates "
                              f"(R, ..., D) arrays with R = {runs}, got shape {X.shape}")
-        values = delta(self.function, np.ascontiguousarray(X).reshape(runs, -1, self.dim), self._constants)
-        values = values.reshape(X.shape[:-1])
+        points = np.ascontiguousarray(X).reshape(runs, -1, self.dim)
+        values = _overflow_as_coco(delta(self.function, points, self._constants), points).reshape(X.shape[:-1])
         return values + self._fopt[0] if self.pointwise else values
+
+
+def _overflow_as_coco(values, points):
+    """+inf where a point without NaN got a non-finite value: COCO's ``coco_evaluate_function`` returns |x_i| = inf
+    as soon as a transformation's output holds an infinity (coco_problem.c), and NaN only for NaN input."""
+    bad = ~np.isfinite(values)
+    if bad.any():
+        values = np.where(bad & ~np.isnan(points).any(axis=-1), np.inf, values)
+    return values
 
 
 def _instances(instances):

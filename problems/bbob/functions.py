@@ -8,10 +8,13 @@ the order of the arithmetic. Each function below names its C file; ``COCO`` mean
 
 A core is ``core(X, p) -> (R, P)`` for points ``X`` (R, P, D) and the stacked constants ``p`` of R
 instances (:func:`prepare`; ``p[name]`` is (R, ...)); :func:`delta` evaluates a batch block by block.
-COCO's value is the core plus
-f_opt: the core is the function with the f_opt term left out, which keeps Delta f's low digits
-(COCO's ``f - f_opt`` in float64 cannot resolve differences below ~1e-13 |f_opt|). Functions whose C
-code adds a penalty after f_opt (f4, f16-f18, f23) add it here before; the difference is rounding.
+COCO's value is the core plus f_opt: the core is the function with the f_opt term left out, which
+keeps Delta f's low digits (COCO's ``f - f_opt`` in float64 cannot resolve differences below about
+1e-13 |f_opt|). Functions whose C code adds a penalty after f_opt (f4, f16-f18, f23) add it here
+before; the difference is rounding.
+
+The heavy steps run in :mod:`problems.bbob.kernels` (rotations, T_osz, T_asy, the trigonometric and
+power terms, sums of squares, penalties, Gallagher's peaks); the rest is NumPy on whole blocks.
 """
 
 from __future__ import annotations
@@ -43,7 +46,13 @@ def _shifted(x, p):
 
 def _ellipsoid(z, condition=1e6):
     """sum_i condition^((i-1)/(D-1)) z_i^2 (f_ellipsoid.c)."""
-    return (powers(condition, z.shape[-1]) * z * z).sum(axis=-1)
+    return kernels.active().weighted_squares(z, powers(condition, z.shape[-1]))
+
+
+@per_dim
+def _weights(first: float, rest: float, dim: int):
+    """(first, rest, ..., rest): the weights of f_discus.c (1e6, 1, ...), f_bent_cigar.c (1, 1e6, ...), f_sphere.c."""
+    return np.concatenate([[first], np.full(dim - 1, rest)])
 
 
 def _rastrigin(z):
@@ -51,17 +60,9 @@ def _rastrigin(z):
     return 10.0 * (z.shape[-1] - kernels.active().cos(TWO_PI * z).sum(axis=-1)) + (z * z).sum(axis=-1)
 
 
-def _rosenbrock(z):
-    """100 sum_i (z_i^2 - z_{i+1})^2 + sum_i (z_i - 1)^2 (f_rosenbrock.c)."""
-    a = z[..., :-1] * z[..., :-1] - z[..., 1:]
-    b = z[..., :-1] - 1.0
-    return 100.0 * (a * a).sum(axis=-1) + (b * b).sum(axis=-1)
-
-
 def sphere(x, p):
     """f1, ||z||^2, z = x - x_opt (f_sphere.c)."""
-    z = _shifted(x, p)
-    return (z * z).sum(axis=-1)
+    return kernels.active().weighted_squares(_shifted(x, p), _weights(1.0, 1.0, x.shape[-1]))
 
 
 def ellipsoid_separable(x, p):
@@ -110,12 +111,12 @@ def step_ellipsoid(x, p):
 def rosenbrock(x, p):
     """f8, Rosenbrock of z = max(1, sqrt(D)/8) (x - x_opt) + 1 (f_rosenbrock.c)."""
     factor = max(1.0, math.sqrt(x.shape[-1]) / 8.0)
-    return _rosenbrock(factor * _shifted(x, p) + 1.0)
+    return kernels.active().rosenbrock(factor * _shifted(x, p) + 1.0)
 
 
 def rosenbrock_rotated(x, p):
     """f9, Rosenbrock of z = max(1, sqrt(D)/8) R x + 1/2 (f_rosenbrock.c, the 1/2 starting COCO's sum)."""
-    return _rosenbrock(rotate(p["M"], x, offset=np.full(p["M"].shape[::2], 0.5)))
+    return kernels.active().rosenbrock(rotate(p["M"], x, offset=np.full(p["M"].shape[::2], 0.5)))
 
 
 def ellipsoid(x, p):
@@ -126,19 +127,20 @@ def ellipsoid(x, p):
 def discus(x, p):
     """f11, 10^6 z_1^2 + sum_{i>1} z_i^2, z = T_osz(R (x - x_opt)) (f_discus.c)."""
     z = tosz(rotate(p["R"], x, p["shift"]))
-    return 1.0e6 * z[..., 0] * z[..., 0] + (z[..., 1:] * z[..., 1:]).sum(axis=-1)
+    return kernels.active().weighted_squares(z, _weights(1.0e6, 1.0, x.shape[-1]))
 
 
 def bent_cigar(x, p):
     """f12, z_1^2 + 10^6 sum_{i>1} z_i^2, z = R T_asy^0.5(R (x - x_opt)) (f_bent_cigar.c; x_opt from rseed + 1e6)."""
     z = rotate(p["R"], tasy(rotate(p["R"], x, p["shift"]), 0.5))
-    return z[..., 0] * z[..., 0] + (1.0e6 * z[..., 1:] * z[..., 1:]).sum(axis=-1)
+    return kernels.active().weighted_squares(z, _weights(1.0, 1.0e6, x.shape[-1]))
 
 
 def sharp_ridge(x, p):
     """f13, z_1^2 + 100 sqrt(sum_{i>1} z_i^2), z = Q Lambda^10 R (x - x_opt) (f_sharp_ridge.c)."""
     z = rotate(p["M"], x, p["shift"])
-    return 100.0 * np.sqrt((z[..., 1:] * z[..., 1:]).sum(axis=-1)) + z[..., 0] * z[..., 0]
+    ridge = kernels.active().weighted_squares(z[..., 1:], _weights(1.0, 1.0, x.shape[-1] - 1))
+    return 100.0 * np.sqrt(ridge) + z[..., 0] * z[..., 0]
 
 
 def different_powers(x, p):
@@ -158,13 +160,10 @@ def rastrigin_rotated(x, p):
     return _rastrigin(rotate(p["M"], tasy(tosz(rotate(p["R"], x, p["shift"])), 0.2)))
 
 
-WEIERSTRASS_A = 0.5 ** np.arange(12.0)
-WEIERSTRASS_B = 3.0 ** np.arange(12.0)
-
 def _weierstrass_f0() -> float:
-    """f0 = sum_k 1/2^k cos(2 pi 3^k / 2), summed in order as f_weierstrass.c does."""
+    """f0 = sum_k 1/2^k cos(2 pi 3^k / 2), summed in order as f_weierstrass.c does (libm's cos)."""
     total = 0.0
-    for a, b in zip(WEIERSTRASS_A, WEIERSTRASS_B):
+    for a, b in zip(kernels.WEIERSTRASS_A, kernels.WEIERSTRASS_B):
         total += a * math.cos(TWO_PI * b * 0.5)
     return total
 

@@ -8,8 +8,9 @@ point-by-point C. What is here makes the batch fast and keeps it exact:
 - **Math on whole arrays.** ``exp``, ``log``, ``sin`` and ``cos`` are fdlibm's polynomials (FreeBSD
   msun ``e_exp.c``, ``e_log.c`` in musl's form, ``k_sin.c``, ``k_cos.c``) behind a branch-free
   argument reduction (Cody-Waite, pi/2 in four 27-bit parts, so valid for |x| < 1e8), which LLVM
-  vectorises: about 2 ns a value. They are within 2 ulp of libm; arguments outside the fast
-  range (0, subnormals, inf, NaN, |x| >= 1e8) go to libm, through the same NumPy code on both paths.
+  vectorises: about 2 ns a value. They are within 2 ulp of libm. Each kernel has a fast range
+  (:data:`TRIG_RANGE`, :data:`TOSZ_RANGE`, ...); entries outside it (0, subnormals, inf, NaN, huge
+  values) are recomputed with libm as COCO computes them, by the same NumPy code on both paths.
 - **One source, two paths.** Every elementwise kernel is written once, as a function of an ``ops``
   namespace (bit casts, select, floor): with NumPy's ops it is array code (the reference), with
   numba's it is compiled scalar code called in a loop. Both evaluate the same IEEE operations in the
@@ -62,12 +63,14 @@ TWO52 = 4503599627370496.0  # 2^52: a float in [2^52, 2^53) holds an integer in 
 BITS_TWO52 = 0x4330000000000000
 ROUND_SHIFT = 6755399441055744.0  # 1.5 * 2^52: x + this rounds x to an integer, read in the low bits
 SMALLEST_NORMAL = 2.2250738585072014e-308
-LARGEST = 1.7976931348623157e308
-EXP_RANGE = (-708.0, 709.0)  # exp(x) normal and 2^k a normal power of two
-TRIG_RANGE = 1e8  # |n| < 2^26 multiples of pi/2: n times a 27-bit part is exact
-TASY_RANGE = (SMALLEST_NORMAL, 1e4)  # c sqrt(x) log(x) stays in EXP_RANGE for c <= 1/2
-POWER_RANGE = (1e-50, 1e50)  # e log(x) stays in EXP_RANGE for |e| <= 6
-POWER_MAX_EXPONENT = 6.0
+# The fast ranges. exp needs -708 < x < 709 (a normal result and 2^k a normal power of two); the
+# ranges of the transformations keep their exp arguments there.
+TRIG_RANGE = 1e8  # |x| < this: |n| < 2^26 multiples of pi/2, and n times a 27-bit part is exact
+TOSZ_RANGE = (1e-30, 1e30)  # |x|: beyond, COCO's pow(exp(10 log|x| + ...), 0.1) under- or overflows
+TASY_RANGE = (SMALLEST_NORMAL, 20.0)  # x > 0; beyond 20 the power grows so fast (20^3.2 for beta 1/2) that its
+#                                       last digits move f17's and f18's sines: there COCO's own pow is used
+POWER_RANGE = (1e-50, 1e10)  # x: |e log(x)| < 691 for |e| <= 6; beyond 1e10 the last digits of t^0.1 would move
+#                             f17's and f18's sin(50 t^0.1): there COCO's own pow is used
 WEIERSTRASS_A = 0.5 ** np.arange(12.0)  # f_weierstrass.c: a_k = 0.5^k, b_k = 3^k, k = 0..11
 WEIERSTRASS_B = 3.0 ** np.arange(12.0)
 
@@ -143,7 +146,8 @@ NUMBA_OPS = SimpleNamespace(bits=_nb_bits, from_bits=_nb_from_bits, where=_nb_wh
 
 
 def _math(ops):
-    """exp, log, sin, cos: fast and within 2 ulp for x in :data:`EXP_RANGE`, x normal positive, |x| < :data:`TRIG_RANGE`."""
+    """exp, log, sin, cos, within 2 ulp of libm: exp for -708 < x < 709, log for normal positive x, sin and cos
+    for |x| < :data:`TRIG_RANGE`."""
     bits, from_bits, where, floor, jit = ops.bits, ops.from_bits, ops.where, ops.floor, ops.jit
 
     @jit
@@ -211,7 +215,7 @@ def _math(ops):
 
 def _composites(ops, m):
     """The BBOB transformations built on :func:`_math`, and the domains where they are fast (the rest goes to
-    libm: :func:`_libm`)."""
+    libm, as COCO computes them: ``_tosz_libm``, ``_tasy_libm``, ...)."""
     where, sqrt, jit = ops.where, ops.sqrt, ops.jit
     exp, log, sin, cos = m.exp, m.log, m.sin, m.cos
 
@@ -227,7 +231,7 @@ def _composites(ops, m):
 
     @jit
     def tosz_fast(x):
-        return (abs(x) >= SMALLEST_NORMAL) & (abs(x) <= LARGEST)
+        return (abs(x) >= TOSZ_RANGE[0]) & (abs(x) <= TOSZ_RANGE[1])
 
     @jit
     def tasy(x, c):
@@ -423,6 +427,29 @@ def _loop_penalty(x, out):
 
 
 @_jit
+def _loop_weighted_squares(z, w, out):
+    """sum_i (w_i z_i) z_i per row of z (M, D), in order i = 0, 1, ... (f_ellipsoid.c, f_discus.c, ...)."""
+    for row in range(z.shape[0]):
+        s = 0.0
+        for i in range(z.shape[1]):
+            s += w[i] * z[row, i] * z[row, i]
+        out[row] = s
+
+
+@_jit
+def _loop_rosenbrock(z, out):
+    """100 sum_i (z_i^2 - z_{i+1})^2 + sum_i (z_i - 1)^2 per row, both sums in order (f_rosenbrock.c)."""
+    for row in range(z.shape[0]):
+        s1, s2 = 0.0, 0.0
+        for i in range(z.shape[1] - 1):
+            a = z[row, i] * z[row, i] - z[row, i + 1]
+            s1 += a * a
+            b = z[row, i] - 1.0
+            s2 += b * b
+        out[row] = 100.0 * s1 + s2
+
+
+@_jit
 def _loop_rotate(mt, x, shift, offset, out):
     """out[r, p, i] = offset[r, i] + sum_j M[r, i, j] (x[r, p, j] - shift[r, j]), added in order j = 0, 1, ...
 
@@ -512,10 +539,12 @@ def _compiled_tosz_libm(x):
     return out
 
 
-def _compiled_penalty(x):
-    out = np.empty(x.shape[:-1])
-    _loop_penalty(x.reshape(-1, x.shape[-1]), out.reshape(-1))
-    return out
+def _compiled_reduction(loop):
+    def run(x, *args):
+        out = np.empty(x.shape[:-1])
+        loop(x.reshape(-1, x.shape[-1]), *args, out.reshape(-1))
+        return out
+    return run
 
 
 def _compiled_gallagher(t, centres, scales, log_heights, heights, fac):
@@ -569,6 +598,23 @@ def _array_penalty(x):
     return s
 
 
+def _array_weighted_squares(z, w):
+    s = np.zeros(z.shape[:-1])
+    for i in range(z.shape[-1]):
+        s = s + w[i] * z[..., i] * z[..., i]
+    return s
+
+
+def _array_rosenbrock(z):
+    s1, s2 = np.zeros(z.shape[:-1]), np.zeros(z.shape[:-1])
+    for i in range(z.shape[-1] - 1):
+        a = z[..., i] * z[..., i] - z[..., i + 1]
+        s1 = s1 + a * a
+        b = z[..., i] - 1.0
+        s2 = s2 + b * b
+    return 100.0 * s1 + s2
+
+
 def _array_gallagher(t, centres, scales, log_heights, heights, fac):
     d = np.zeros(t.shape[:2] + centres.shape[-1:])
     for j in range(t.shape[2]):
@@ -584,7 +630,8 @@ def _array_gallagher(t, centres, scales, log_heights, heights, fac):
 # ---------------------------------------------------------------------------------------------
 
 
-def _path(name, sin, cos, tosz, tosz_libm, tasy, power, penalty, weierstrass, katsuura, rotate, gallagher):
+def _path(name, sin, cos, tosz, tosz_libm, tasy, power, penalty, weighted_squares, rosenbrock, weierstrass, katsuura,
+          rotate, gallagher):
     """A path's kernels behind one interface: float64 arrays in, fresh arrays out."""
 
     def sin_(x):
@@ -615,6 +662,14 @@ def _path(name, sin, cos, tosz, tosz_libm, tasy, power, penalty, weierstrass, ka
         """f_pen(x) = sum_i max(0, |x_i| - 5)^2 over the last axis, in order (RR-6829 Sec. 0.2)."""
         return penalty(_fresh(x))
 
+    def weighted_squares_(z, w):
+        """sum_i w_i z_i^2 over the last axis, w (D,), in order (COCO's ``w * z * z``)."""
+        return weighted_squares(*_rowwise(z, w))
+
+    def rosenbrock_(z):
+        """Rosenbrock's sum over the last axis, in order (f_rosenbrock.c)."""
+        return rosenbrock(_fresh(z))
+
     def weierstrass_(z):
         """Weierstrass's inner sum, sum_k 0.5^k cos(2 pi 3^k (z + 1/2)) elementwise (f_weierstrass.c)."""
         return weierstrass(_fresh(z))
@@ -633,8 +688,8 @@ def _path(name, sin, cos, tosz, tosz_libm, tasy, power, penalty, weierstrass, ka
         return gallagher(_fresh(t), centres, scales, log_heights, heights, fac)
 
     return SimpleNamespace(name=name, sin=sin_, cos=cos_, tosz=tosz_, tosz_libm=tosz_libm_, tasy=tasy_, power=power_,
-                           penalty=penalty_, weierstrass=weierstrass_, katsuura=katsuura_, rotate=rotate_,
-                           gallagher=gallagher_)
+                           penalty=penalty_, weighted_squares=weighted_squares_, rosenbrock=rosenbrock_,
+                           weierstrass=weierstrass_, katsuura=katsuura_, rotate=rotate_, gallagher=gallagher_)
 
 
 _np = NUMPY_COMPOSITES
@@ -646,7 +701,9 @@ NUMBA = _path(
     tosz_libm=_compiled_tosz_libm,
     tasy=_compiled_rowwise(_loop_tasy, _np.tasy_fast, _tasy_libm),
     power=_compiled_rowwise(_loop_power, _np.power_fast, np.power),
-    penalty=_compiled_penalty,
+    penalty=_compiled_reduction(_loop_penalty),
+    weighted_squares=_compiled_reduction(_loop_weighted_squares),
+    rosenbrock=_compiled_reduction(_loop_rosenbrock),
     weierstrass=_compiled_map(_loop_weierstrass, _np.weierstrass_fast, _weierstrass_libm),
     katsuura=_compiled_katsuura,
     rotate=_compiled_rotate,
@@ -661,6 +718,8 @@ NUMPY = _path(
     tasy=_array_map(_np.tasy, _np.tasy_fast, _tasy_libm),
     power=_array_map(_np.power, _np.power_fast, np.power),
     penalty=_array_penalty,
+    weighted_squares=_array_weighted_squares,
+    rosenbrock=_array_rosenbrock,
     weierstrass=_array_map(_array_weierstrass, _np.weierstrass_fast, _weierstrass_libm),
     katsuura=_array_katsuura,
     rotate=_array_rotate,
