@@ -198,7 +198,8 @@ def _awkward(rng, n=4000):
                            special])
 
 
-@pytest.mark.parametrize("name", ["sin", "cos", "tosz", "tosz_libm", "tasy", "power", "weierstrass", "katsuura"])
+@pytest.mark.parametrize("name", ["sin", "cos", "tosz", "tosz_libm", "tasy", "power", "round_step", "weierstrass",
+                                  "katsuura"])
 def test_each_kernel_gives_its_numpy_twins_bits(name):
     rng = np.random.default_rng(7)
     x = _awkward(rng).reshape(1, -1, 1)
@@ -225,12 +226,16 @@ def test_the_fast_math_is_within_two_ulp_of_libm():
         kernels.NUMBA.power(t.reshape(-1), np.array([0.1]))
 
 
-def test_rotations_penalty_and_gallagher_give_their_twins_bits():
+def test_rotations_sums_and_gallagher_give_their_twins_bits():
     rng = np.random.default_rng(5)
     x, mt = rng.uniform(-7, 7, (3, 11, 6)), rng.normal(size=(3, 6, 6))
     shift, offset = rng.normal(size=(3, 6)), rng.normal(size=(3, 6))
     np.testing.assert_array_equal(kernels.NUMBA.rotate(mt, x, shift, offset), kernels.NUMPY.rotate(mt, x, shift, offset))
     np.testing.assert_array_equal(kernels.NUMBA.penalty(x), kernels.NUMPY.penalty(x))
+    np.testing.assert_array_equal(kernels.NUMBA.sector(x, shift), kernels.NUMPY.sector(x, shift))
+    np.testing.assert_array_equal(kernels.NUMBA.rosenbrock(x), kernels.NUMPY.rosenbrock(x))
+    w = rng.uniform(0, 10, 6)
+    np.testing.assert_array_equal(kernels.NUMBA.weighted_squares(x, w), kernels.NUMPY.weighted_squares(x, w))
     centres, scales, heights = rng.normal(size=(3, 6, 9)), rng.uniform(0.1, 3, (3, 6, 9)), rng.uniform(1, 10, (3, 9))
     args = (x, centres, scales, np.log(heights), heights, -0.5 / 6)
     np.testing.assert_array_equal(kernels.NUMBA.gallagher(*args), kernels.NUMPY.gallagher(*args))

@@ -94,8 +94,7 @@ def linear_slope(x, p):
 def attractive_sector(x, p):
     """f6, T_osz(sum_i (s_i z_i)^2)^0.9, s_i = 100 where z_i x_opt,i > 0, z = Q Lambda^10 R (x - x_opt)
     (f_attractive_sector.c, with transform_obj_oscillate.c and transform_obj_power.c)."""
-    z = rotate(p["M"], x, p["shift"])
-    s = (np.where(_per_run(p, "shift") * z > 0.0, 100.0 * 100.0 * z, z) * z).sum(axis=-1)
+    s = kernels.active().sector(rotate(p["M"], x, p["shift"]), p["shift"])
     return np.power(tosz(s), 0.9)
 
 
@@ -103,8 +102,7 @@ def step_ellipsoid(x, p):
     """f7, 0.1 max(|z_hat_1| / 1e4, sum_i 10^(2 (i-1)/(D-1)) z_i^2) + f_pen(x), z = Q round(z_hat),
     z_hat = Lambda^10 R (x - x_opt), rounded to integers beyond 0.5 and to 0.1 within (f_step_ellipsoid.c)."""
     zhat = rotate(p["A"], x, p["shift"])
-    rounded = np.where(np.abs(zhat) > 0.5, np.floor(zhat + 0.5), np.floor(10.0 * zhat + 0.5) / 10.0)
-    z = rotate(p["Q"], rounded)
+    z = rotate(p["Q"], kernels.active().round_step(zhat))
     return 0.1 * np.maximum(np.abs(zhat[..., 0]) * 1.0e-4, _ellipsoid(z, 100.0)) + penalty(x)
 
 

@@ -216,7 +216,7 @@ def _math(ops):
 def _composites(ops, m):
     """The BBOB transformations built on :func:`_math`, and the domains where they are fast (the rest goes to
     libm, as COCO computes them: ``_tosz_libm``, ``_tasy_libm``, ...)."""
-    where, sqrt, jit = ops.where, ops.sqrt, ops.jit
+    where, sqrt, floor, jit = ops.where, ops.sqrt, ops.floor, ops.jit
     exp, log, sin, cos = m.exp, m.log, m.sin, m.cos
 
     @jit
@@ -256,6 +256,11 @@ def _composites(ops, m):
         return abs(x) < TRIG_RANGE
 
     @jit
+    def round_step(x):
+        """f7's rounding (f_step_ellipsoid.c): to an integer where |x| > 0.5, to 0.1 elsewhere, round = floor(. + 0.5)."""
+        return where(abs(x) > 0.5, floor(x + 0.5), floor(10.0 * x + 0.5) / 10.0)
+
+    @jit
     def weierstrass_term(u, k):
         """a_k cos(u b_k), u = 2 pi (z + 0.5) (f_weierstrass.c's argument, ``2 pi (x + 0.5) b_k``)."""
         return cos(u * WEIERSTRASS_B[k]) * WEIERSTRASS_A[k]
@@ -265,8 +270,8 @@ def _composites(ops, m):
         return abs(TWO_PI * (z + 0.5) * WEIERSTRASS_B[11]) < TRIG_RANGE
 
     return SimpleNamespace(tosz=tosz, tosz_fast=tosz_fast, tasy=tasy, tasy_fast=tasy_fast, power=power,
-                           power_fast=power_fast, trig_fast=trig_fast, weierstrass_term=weierstrass_term,
-                           weierstrass_fast=weierstrass_fast)
+                           power_fast=power_fast, trig_fast=trig_fast, round_step=round_step,
+                           weierstrass_term=weierstrass_term, weierstrass_fast=weierstrass_fast)
 
 
 NUMPY_MATH = _math(NUMPY_OPS)
@@ -277,7 +282,7 @@ NUMBA_COMPOSITES = _composites(NUMBA_OPS, NUMBA_MATH)
 _nb = NUMBA_COMPOSITES
 _nb_sin, _nb_cos, _nb_trig_fast = NUMBA_MATH.sin, NUMBA_MATH.cos, _nb.trig_fast
 _nb_tosz, _nb_tosz_fast, _nb_tasy, _nb_tasy_fast = _nb.tosz, _nb.tosz_fast, _nb.tasy, _nb.tasy_fast
-_nb_power, _nb_power_fast = _nb.power, _nb.power_fast
+_nb_power, _nb_power_fast, _nb_round_step = _nb.power, _nb.power_fast, _nb.round_step
 _nb_weierstrass_term, _nb_weierstrass_fast = _nb.weierstrass_term, _nb.weierstrass_fast
 
 
@@ -348,6 +353,12 @@ def _loop_tosz(x, out):
         out[i] = _nb_tosz(x[i])
         bad += 0 if _nb_tosz_fast(x[i]) else 1
     return bad
+
+
+@_jit
+def _loop_round_step(x, out):
+    for i in range(x.size):
+        out[i] = _nb_round_step(x[i])
 
 
 @_jit
@@ -424,6 +435,19 @@ def _loop_penalty(x, out):
             e = max(abs(x[row, i]) - 5.0, 0.0)
             s += e * e
         out[row] = s
+
+
+@_jit
+def _loop_sector(z, xopt, out):
+    """sum_i (s_i z_i) z_i, s_i = 100^2 where x_opt,i z_i > 0 and 1 elsewhere, per point of z (R, P, D), in order
+    (f_attractive_sector.c)."""
+    for r in range(z.shape[0]):
+        for p in range(z.shape[1]):
+            s = 0.0
+            for i in range(z.shape[2]):
+                v = z[r, p, i]
+                s += (100.0 * 100.0 * v if xopt[r, i] * v > 0.0 else v) * v
+            out[r, p] = s
 
 
 @_jit
@@ -521,10 +545,13 @@ def _compiled_rowwise(loop, fast, slow):
     return run
 
 
-def _compiled_katsuura(z):
-    out = np.empty_like(z)
-    _loop_katsuura(z.reshape(-1), out.reshape(-1))
-    return out
+def _compiled_exact_map(loop):
+    """An elementwise loop without a fallback (exact arithmetic only)."""
+    def run(x):
+        out = np.empty_like(x)
+        loop(x.reshape(-1), out.reshape(-1))
+        return out
+    return run
 
 
 def _compiled_rotate(mt, x, shift, offset):
@@ -536,6 +563,12 @@ def _compiled_rotate(mt, x, shift, offset):
 def _compiled_tosz_libm(x):
     out = np.empty_like(x)
     _loop_tosz_libm(x.reshape(-1), out.reshape(-1))
+    return out
+
+
+def _compiled_sector(z, xopt):
+    out = np.empty(z.shape[:2])
+    _loop_sector(z, xopt, out)
     return out
 
 
@@ -598,6 +631,14 @@ def _array_penalty(x):
     return s
 
 
+def _array_sector(z, xopt):
+    s = np.zeros(z.shape[:2])
+    for i in range(z.shape[2]):
+        v = z[:, :, i]
+        s = s + np.where(xopt[:, None, i] * v > 0.0, 100.0 * 100.0 * v, v) * v
+    return s
+
+
 def _array_weighted_squares(z, w):
     s = np.zeros(z.shape[:-1])
     for i in range(z.shape[-1]):
@@ -630,8 +671,8 @@ def _array_gallagher(t, centres, scales, log_heights, heights, fac):
 # ---------------------------------------------------------------------------------------------
 
 
-def _path(name, sin, cos, tosz, tosz_libm, tasy, power, penalty, weighted_squares, rosenbrock, weierstrass, katsuura,
-          rotate, gallagher):
+def _path(name, sin, cos, tosz, tosz_libm, tasy, power, round_step, penalty, sector, weighted_squares, rosenbrock,
+          weierstrass, katsuura, rotate, gallagher):
     """A path's kernels behind one interface: float64 arrays in, fresh arrays out."""
 
     def sin_(x):
@@ -658,9 +699,17 @@ def _path(name, sin, cos, tosz, tosz_libm, tasy, power, penalty, weighted_square
         """x^e for x >= 0, e (D,) along the last axis, |e| <= 6."""
         return power(*_rowwise(x, e))
 
+    def round_step_(x):
+        """f7's rounding elementwise (f_step_ellipsoid.c)."""
+        return round_step(_fresh(x))
+
     def penalty_(x):
         """f_pen(x) = sum_i max(0, |x_i| - 5)^2 over the last axis, in order (RR-6829 Sec. 0.2)."""
         return penalty(_fresh(x))
+
+    def sector_(z, xopt):
+        """f6's sum over the last axis of z (R, P, D), x_opt (R, D) (f_attractive_sector.c)."""
+        return sector(_fresh(z), xopt)
 
     def weighted_squares_(z, w):
         """sum_i w_i z_i^2 over the last axis, w (D,), in order (COCO's ``w * z * z``)."""
@@ -688,7 +737,8 @@ def _path(name, sin, cos, tosz, tosz_libm, tasy, power, penalty, weighted_square
         return gallagher(_fresh(t), centres, scales, log_heights, heights, fac)
 
     return SimpleNamespace(name=name, sin=sin_, cos=cos_, tosz=tosz_, tosz_libm=tosz_libm_, tasy=tasy_, power=power_,
-                           penalty=penalty_, weighted_squares=weighted_squares_, rosenbrock=rosenbrock_,
+                           round_step=round_step_, penalty=penalty_, sector=sector_,
+                           weighted_squares=weighted_squares_, rosenbrock=rosenbrock_,
                            weierstrass=weierstrass_, katsuura=katsuura_, rotate=rotate_, gallagher=gallagher_)
 
 
@@ -701,11 +751,13 @@ NUMBA = _path(
     tosz_libm=_compiled_tosz_libm,
     tasy=_compiled_rowwise(_loop_tasy, _np.tasy_fast, _tasy_libm),
     power=_compiled_rowwise(_loop_power, _np.power_fast, np.power),
+    round_step=_compiled_exact_map(_loop_round_step),
     penalty=_compiled_reduction(_loop_penalty),
+    sector=_compiled_sector,
     weighted_squares=_compiled_reduction(_loop_weighted_squares),
     rosenbrock=_compiled_reduction(_loop_rosenbrock),
     weierstrass=_compiled_map(_loop_weierstrass, _np.weierstrass_fast, _weierstrass_libm),
-    katsuura=_compiled_katsuura,
+    katsuura=_compiled_exact_map(_loop_katsuura),
     rotate=_compiled_rotate,
     gallagher=_compiled_gallagher,
 )
@@ -717,7 +769,9 @@ NUMPY = _path(
     tosz_libm=_tosz_libm,
     tasy=_array_map(_np.tasy, _np.tasy_fast, _tasy_libm),
     power=_array_map(_np.power, _np.power_fast, np.power),
+    round_step=_np.round_step,
     penalty=_array_penalty,
+    sector=_array_sector,
     weighted_squares=_array_weighted_squares,
     rosenbrock=_array_rosenbrock,
     weierstrass=_array_map(_array_weierstrass, _np.weierstrass_fast, _weierstrass_libm),
