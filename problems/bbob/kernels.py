@@ -298,7 +298,7 @@ def _tosz_libm(x):
         positive = x > 0.0
         s = np.sin(np.where(positive, 1.0, 0.55) * t) + np.sin(np.where(positive, 0.79, 0.31) * t)
         y = np.power(np.exp(t + 0.49 * s), 0.1)
-    return np.where(positive, y, np.where(x < 0.0, -y, np.where(x == x, 0.0, x)))
+    return np.where(positive, y, np.where(x < 0.0, -y, np.where(np.isnan(x), x, 0.0)))
 
 
 def _tasy_libm(x, c):
@@ -324,7 +324,7 @@ def _patch(out, fast, slow, *args):
 
 
 # ---------------------------------------------------------------------------------------------
-# Compiled loops (the numba path); each returns how many entries lie outside its fast domain
+# Compiled loops (the numba path); a loop with a fast range returns how many entries lie outside it
 # ---------------------------------------------------------------------------------------------
 
 
@@ -423,7 +423,7 @@ def _loop_tosz_libm(x, out):
         elif v < 0.0:
             out[i] = -math.pow(math.exp(t + 0.49 * (math.sin(0.55 * t) + math.sin(0.31 * t))), 0.1)
         else:
-            out[i] = v if v != v else 0.0
+            out[i] = v if math.isnan(v) else 0.0  # 0 (C's T_osz(0)), NaN kept
 
 
 @_jit
@@ -557,12 +557,6 @@ def _compiled_exact_map(loop):
 def _compiled_rotate(mt, x, shift, offset):
     out = np.empty(x.shape[:2] + mt.shape[-1:])
     _loop_rotate(mt, x, shift, offset, out)
-    return out
-
-
-def _compiled_tosz_libm(x):
-    out = np.empty_like(x)
-    _loop_tosz_libm(x.reshape(-1), out.reshape(-1))
     return out
 
 
@@ -748,7 +742,7 @@ NUMBA = _path(
     sin=_compiled_map(_loop_sin, _np.trig_fast, np.sin),
     cos=_compiled_map(_loop_cos, _np.trig_fast, np.cos),
     tosz=_compiled_map(_loop_tosz, _np.tosz_fast, _tosz_libm),
-    tosz_libm=_compiled_tosz_libm,
+    tosz_libm=_compiled_exact_map(_loop_tosz_libm),
     tasy=_compiled_rowwise(_loop_tasy, _np.tasy_fast, _tasy_libm),
     power=_compiled_rowwise(_loop_power, _np.power_fast, np.power),
     round_step=_compiled_exact_map(_loop_round_step),

@@ -18,7 +18,7 @@ from . import kernels
 def per_dim(fn):
     """Cache ``fn(*args)`` (a vector for one D) and make it read-only."""
 
-    @functools.lru_cache(maxsize=None)
+    @functools.cache
     def cached(*args):
         value = np.ascontiguousarray(fn(*args), dtype=np.float64)
         value.setflags(write=False)
