@@ -477,16 +477,38 @@ def _loop_rosenbrock(z, out):
 def _loop_rotate(mt, x, shift, offset, out):
     """out[r, p, i] = offset[r, i] + sum_j M[r, i, j] (x[r, p, j] - shift[r, j]), added in order j = 0, 1, ...
 
-    ``mt`` is M transposed, (R, D_in, D_out), so the innermost loop runs along a contiguous row.
+    ``mt`` is M transposed, (R, D_in, D_out), so the innermost loop runs along a contiguous row; four
+    points at a time share each row of M (a point's sums do not depend on the points beside it).
     """
+    n_out = out.shape[2]
     for r in range(x.shape[0]):
-        for p in range(x.shape[1]):
-            for i in range(out.shape[2]):
-                out[r, p, i] = offset[r, i]
-            for j in range(x.shape[2]):
-                xj = x[r, p, j] - shift[r, j]
-                for i in range(out.shape[2]):
-                    out[r, p, i] += mt[r, j, i] * xj
+        p = 0
+        while p < x.shape[1]:
+            if p + 3 < x.shape[1]:
+                for i in range(n_out):
+                    o = offset[r, i]
+                    out[r, p, i] = o
+                    out[r, p + 1, i] = o
+                    out[r, p + 2, i] = o
+                    out[r, p + 3, i] = o
+                for j in range(x.shape[2]):
+                    s = shift[r, j]
+                    x0, x1, x2, x3 = x[r, p, j] - s, x[r, p + 1, j] - s, x[r, p + 2, j] - s, x[r, p + 3, j] - s
+                    for i in range(n_out):
+                        m = mt[r, j, i]
+                        out[r, p, i] += m * x0
+                        out[r, p + 1, i] += m * x1
+                        out[r, p + 2, i] += m * x2
+                        out[r, p + 3, i] += m * x3
+                p += 4
+            else:
+                for i in range(n_out):
+                    out[r, p, i] = offset[r, i]
+                for j in range(x.shape[2]):
+                    xj = x[r, p, j] - shift[r, j]
+                    for i in range(n_out):
+                        out[r, p, i] += mt[r, j, i] * xj
+                p += 1
 
 
 @_jit
