@@ -83,6 +83,8 @@ class Problem:
         leading axis), so any subset of points may be evaluated on its own: a masked
         ``Context.evaluate(X, where=...)`` then computes only the selected points. False here;
         :class:`Function` is pointwise.
+    version : str or None, class attribute
+        The code version of its values, in :meth:`spec` when set.
     deterministic : bool, class attribute
         True when the same point always gets the same value, so a re-evaluation of a point
         (``Context.reevaluate``, HHO.m's ``fobj(X(i,:))``) may be charged without calling the
@@ -93,6 +95,9 @@ class Problem:
 
     pointwise = False
     deterministic = True
+    #: The code version of the problem's values, part of :meth:`spec` (so of every run key) when set: bump
+    #: it when a change alters the numbers. None for the classical functions, whose keys predate it.
+    version: str | None = None
 
     def __init__(self, name: str, dim, lower, upper, *, optimum: float | None = None, minimiser=None):
         self.name = str(name)
@@ -152,9 +157,12 @@ class Problem:
 
     def spec(self) -> dict:
         """The identity used to key stored runs (with the box when it is not the registered one)."""
+        spec = {"problem": self.name, "dim": self.dim}
+        if self.version is not None:
+            spec["problem_version"] = self.version
         if self.custom_box:
-            return {"problem": self.name, "dim": self.dim, "lower": self.lower.tolist(), "upper": self.upper.tolist()}
-        return {"problem": self.name, "dim": self.dim}
+            spec.update(lower=self.lower.tolist(), upper=self.upper.tolist())
+        return spec
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.name} dim={self.dim}>"

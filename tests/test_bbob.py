@@ -266,11 +266,11 @@ def test_registered_families_suite_and_pattern():
     assert problems.suite("bbob") == tuple(f"bbob_f{f:03d}" for f in FUNCTION_IDS)
     family = problems.get("bbob_f010")
     assert family.dim == 10 and family.optimum == 0.0 and family.minimiser is None and not family.pointwise
-    assert family.spec() == {"problem": "bbob_f010", "dim": 10} and family.group == "high conditioning and unimodal"
+    assert family.spec() == {"problem": "bbob_f010", "dim": 10, "problem_version": "1"} and family.group == "high conditioning and unimodal"
     assert np.all(family.lower == -5.0) and np.all(family.upper == 5.0)
     one = problems.get("bbob_f010_i03_d20")
     assert isinstance(one, BBOB) and one.pointwise and one.dim == 20 and one.instances == 3
-    assert one.spec() == {"problem": "bbob_f010_i03_d20", "dim": 20}
+    assert one.spec() == {"problem": "bbob_f010_i03_d20", "dim": 20, "problem_version": "1"}
     assert problems.get("bbob_f010_i03_d20", dim=20).name == one.name
     with pytest.raises(ValueError, match=r"bbob_f010_i03_d20 is defined in dimension 20; got dim=5"):
         problems.get("bbob_f010_i03_d20", dim=5)

@@ -105,6 +105,8 @@ class BBOB(Problem):
     (the report's aggregated views read it).
     """
 
+    version = "1"  # part of every run key: bump it when a change alters any value
+
     def __init__(self, function: int, dim: int, instances=None):
         from . import instances as builder
 
