@@ -19,8 +19,9 @@ TOML = [code for language, code in BLOCKS if language == "toml"]
 
 
 def test_the_readme_has_the_snippets_this_file_checks():
-    assert len(PYTHON) == 2 and len(TOML) == 2
-    assert "from harness import minimize" in PYTHON[0] and "harness.closed_loop(" in PYTHON[1]
+    assert len(PYTHON) == 3 and len(TOML) == 3
+    assert "from harness import minimize" in PYTHON[0] and "bbob_f010" in PYTHON[1]
+    assert "harness.closed_loop(" in PYTHON[2]
 
 
 def run(code: str) -> dict:
@@ -38,9 +39,16 @@ def test_the_python_api_snippet_runs_and_gives_what_its_comments_say():
     assert np.all(start.best_f <= 30 * 0.5**2)  # the handed point, f1(0.5, ..., 0.5) = 7.5, is a floor
 
 
+def test_the_bbob_snippet_runs_on_instances_1_to_15():
+    ns = run(PYTHON[1])
+    res, one = ns["res"], ns["one"]
+    assert res.best_f.shape == (15,) and np.all(res.best_f >= 0) and np.all(res.evals_used == 20_000)
+    assert one.name == "bbob_f010_i03_d20" and one(one.minimiser[None])[0] == one.optimum
+
+
 @pytest.mark.slow
 def test_the_closed_loop_snippet_runs():
-    ns = run(PYTHON[1])
+    ns = run(PYTHON[2])
     traj, injected = ns["traj"], ns["injected"]
     assert traj.error_m.shape == injected.error_m.shape == (4, 21)
     assert traj.objective.shape == traj.reference_objective.shape == (4, 20)
@@ -71,3 +79,9 @@ def test_the_install_commands_use_the_lock_and_it_pins_what_decides_numbers_and_
     for package in ("numpy", "scipy", "numba", "llvmlite", "casadi", "cvxpy", "clarabel", *REPORT_PACKAGES):
         assert package in lock, f"{package} is not pinned in constraints.txt"
         assert metadata.version(package) == lock[package], f"{package} {metadata.version(package)} is not the lock's"
+
+
+def test_the_problem_plugin_snippet_names_a_factory_and_a_suite():
+    data = tomllib.loads(TOML[2])
+    assert data["project"]["entry-points"]["beetlebench.problems"] == {"bowl": "mypackage:bowl",
+                                                                        "mysuite": "mypackage:SUITE"}
