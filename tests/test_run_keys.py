@@ -6,6 +6,7 @@ committed canonical data record theirs, so the keys are recomputed under it, on 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -58,3 +59,22 @@ def test_the_numerics_change_every_key(monkeypatch):
     before = execute.all_keys(exp)
     monkeypatch.setattr(numerics, "fingerprint", lambda profile=None: "another machine")
     assert not set(before) & set(execute.all_keys(exp))
+
+
+@pytest.mark.parametrize("name", BENCHMARKS)
+def test_a_sample_of_each_committed_experiment_recomputes_to_its_stored_bits(name):
+    """Every algorithm of the experiment on one of its problems (cycling through them), two seeds, run
+    again: the best values are the committed ones, bit for bit. A change to an optimizer or a problem
+    that alters its numbers without a version bump (so without new keys) fails here."""
+    if numerics.fingerprint() != recorded_numerics(name):
+        pytest.skip(f"this process computes under {numerics.fingerprint()!r}, the data under "
+                    f"{recorded_numerics(name)!r}: its bits are its own")
+    committed = pd.read_csv(RESULTS / name / "runs.csv", usecols=["key", "best_f", "status"]).set_index("key")
+    exp = experiment.load(name)
+    for i, alg in enumerate(exp.algorithms):
+        one = dataclasses.replace(exp, algorithms=(alg,), problems=(exp.problems[i % len(exp.problems)],),
+                                  seeds=exp.seeds[:2])
+        tasks, _ = execute.plan(one)
+        for record in (r for task in tasks for r in execute.execute(task)):
+            assert record["status"] == committed.at[record["key"], "status"] == "ok"
+            assert record["best_f"] == committed.at[record["key"], "best_f"], (alg.label, record["problem"])
