@@ -55,10 +55,11 @@ def analyse(dataset: Dataset, reference: str = DEFAULT_REFERENCE) -> Analysis:
     algorithms = [a for a in dataset.algorithms if a in set(ok["algorithm"])]
     means = summary["mean"].unstack("algorithm").reindex(index=dataset.functions, columns=algorithms).dropna(axis=0, how="any")
     friedman = stats.friedman(means) if means.shape[1] >= 3 and means.shape[0] >= 2 else None
-    runtimes, erts, successes, counts, top = {}, {}, {}, {}, {}
+    runtimes, erts, successes, counts, top, used = {}, {}, {}, {}, {}, {}
     for (alg, fn), group in ok.groupby(["algorithm", "function"], sort=False):
         counts[alg, fn] = len(group)
         top[alg, fn] = float(group["evals_used"].max())
+        used[alg, fn] = group["evals_used"].to_numpy()
         if group.index.isin(dataset.runtimes.index).all() and len(dataset.runtimes.columns):
             runtime = dataset.runtimes.loc[group.index].to_numpy()
             runtimes[alg, fn] = runtime
@@ -80,5 +81,5 @@ def analyse(dataset: Dataset, reference: str = DEFAULT_REFERENCE) -> Analysis:
         run_counts=counts,
         max_evals=top,
         evals_median={a: float(g.median()) for a, g in ok.groupby("algorithm", sort=False)["evals_used"]},
-        aggregates=groups.aggregate(runtimes, top, dataset.problems, algorithms),
+        aggregates=groups.aggregate(runtimes, used, dataset.problems, algorithms),
     )

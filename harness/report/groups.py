@@ -9,6 +9,9 @@ pairs reached within a budget, averaged over the functions so that each function
 Methods Softw. 36(1), 2021, section 5: runtime distributions aggregated over functions). Budgets are
 in multiples of the dimension, as COCO draws them (x = evaluations / D).
 
+The expected running time (ERT) of a group pools its functions the same way: the evaluations all their
+runs spent until they reached a target or stopped, over the runs that reached it.
+
 Unlike cocopp, no simulated restarts are drawn from the unsuccessful runs: a run's runtime to a target
 it never reached is infinite, so the curves stop where the budget does.
 """
@@ -33,6 +36,7 @@ class Aggregate:
     algorithm: str
     functions: tuple[str, ...]
     runtimes: tuple[np.ndarray, ...]  # (R, K) per function
+    evals_used: tuple[np.ndarray, ...]  # (R,) per function: what each run spent in all
     x: np.ndarray  # budgets / D, log-spaced up to the largest budget
     y: np.ndarray  # fraction(x)
 
@@ -41,6 +45,16 @@ class Aggregate:
         function weighing the same."""
         budgets = np.asarray(budgets_per_dim, dtype=float) * self.dim
         return np.mean([fixed_target.ecdf(r, budgets) for r in self.runtimes], axis=0)
+
+    def ert(self) -> tuple[np.ndarray, np.ndarray, int]:
+        """The expected running time to each target pooled over the group's functions — evaluations spent
+        by all their runs until they reached it or stopped, divided by the runs that reached it (inf if
+        none did) — with those successes per target and the number of runs."""
+        spent = sum(np.where(np.isfinite(r), r, e[:, None]).sum(axis=0) for r, e in zip(self.runtimes, self.evals_used))
+        successes = sum(np.isfinite(r).sum(axis=0) for r in self.runtimes)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ert = np.where(successes > 0, spent / np.maximum(successes, 1), np.inf)
+        return ert, successes, sum(len(r) for r in self.runtimes)
 
     @property
     def final(self) -> float:
@@ -61,12 +75,12 @@ def groups_of(problems: dict[str, dict]) -> dict[tuple[int, str], list[str]]:
     return dict(sorted(out.items(), key=lambda kv: kv[0][0]))
 
 
-def aggregate(runtimes: dict, max_evals: dict, problems: dict[str, dict], algorithms, points: int = 120) -> list[Aggregate]:
+def aggregate(runtimes: dict, evals_used: dict, problems: dict[str, dict], algorithms, points: int = 120) -> list[Aggregate]:
     """The pooled ECDF of each algorithm on each (dimension, group) of ``problems``.
 
     ``runtimes`` maps ``(algorithm, function)`` to ``(R, K)`` evaluations to reach each target;
-    ``max_evals`` maps it to the most evaluations a run used (the curve ends there). Budgets are
-    ``points`` log-spaced multiples of D from 1 to the largest budget of the dimension.
+    ``evals_used`` maps it to ``(R,)`` evaluations each run used (the curve ends at the largest). Budgets
+    are ``points`` log-spaced multiples of D from 1 to the largest budget of the dimension.
     """
     out = []
     for (dim, group), functions in groups_of(problems).items():
@@ -74,8 +88,9 @@ def aggregate(runtimes: dict, max_evals: dict, problems: dict[str, dict], algori
             present = [f for f in functions if (alg, f) in runtimes]
             if len(present) < len(functions):
                 continue  # an algorithm is pooled only over the whole group
-            end = max(max_evals[alg, f] for f in present) / dim
+            used = tuple(np.asarray(evals_used[alg, f], dtype=float) for f in present)
+            end = max(float(u.max()) for u in used) / dim
             x = np.geomspace(1, max(end, 1), points)
-            agg = Aggregate(dim, group, alg, tuple(present), tuple(runtimes[alg, f] for f in present), x, x)
+            agg = Aggregate(dim, group, alg, tuple(present), tuple(runtimes[alg, f] for f in present), used, x, x)
             out.append(dataclasses.replace(agg, y=agg.fraction(x)))
     return out

@@ -224,6 +224,7 @@ def _fixed_target(a: Analysis) -> list:
 
 
 SUITE_BUDGETS = (10, 100)  # budgets × D tabulated beside the whole budget
+SUITE_ERT_TARGETS = (1.0, 1e-5)  # target distances of the pooled ERT table
 
 
 def _suite(a: Analysis) -> list:
@@ -243,6 +244,9 @@ def _suite(a: Analysis) -> list:
         Text("Fraction of (run, target) pairs reached within " + ", ".join(f"{b}·D" for b in SUITE_BUDGETS)
              + " evaluations and within the whole budget; the best of each row in bold:"),
         Table(tables.group_fractions(a.aggregates, algs, SUITE_BUDGETS)),
+        Text("Expected running time pooled over each group's functions, in evaluations / D (runs that reached the "
+             "target / runs), at " + " and ".join(f"Δ = {d:g}" for d in SUITE_ERT_TARGETS) + ":"),
+        Table(tables.group_erts(a.aggregates, ladder, SUITE_ERT_TARGETS, algs)),
     ]
 
 

@@ -235,3 +235,19 @@ def group_fractions(aggregates, algorithms, at: tuple[float, ...] = ()) -> pd.Da
                            for a in algorithms]))
     index = pd.MultiIndex.from_tuples([r[0] for r in rows], names=["D", "group", "within"])
     return pd.DataFrame([r[1] for r in rows], index=index, columns=list(algorithms))
+
+
+def group_erts(aggregates, ladder, chosen, algorithms) -> pd.DataFrame:
+    """ERT / D pooled per (dimension, group) at the ``chosen`` target distances, with the runs that reached
+    each target over all runs, rows (D, group, Δ), columns algorithms."""
+    ladder = np.asarray(ladder)
+    cells: dict[tuple, dict[str, str]] = {}
+    for agg in aggregates:
+        ert, successes, runs = agg.ert()
+        for delta in chosen:
+            k = int(np.argmin(np.abs(np.log10(ladder) - math.log10(delta))))
+            value = f"{ert[k] / agg.dim:,.0f}" if np.isfinite(ert[k]) else "∞"
+            cells.setdefault((agg.dim, agg.group, f"{ladder[k]:.0e}"), {})[agg.algorithm] = f"{value} ({successes[k]}/{runs})"
+    index = pd.MultiIndex.from_tuples(list(cells), names=["D", "group", "Δ"])
+    return pd.DataFrame([[row.get(a, MISSING) for a in algorithms] for row in cells.values()], index=index,
+                        columns=list(algorithms))
