@@ -19,6 +19,7 @@ from optimizers.registry import (
 )
 from optimizers import metaheuristics  # noqa: F401,I001  (registers the built-ins: metaheuristics first)
 from optimizers import exact  # noqa: F401,E402
+from optimizers import adapters  # noqa: F401,E402  (the baselines: their libraries load when built)
 
 __all__ = [
     "ENTRY_POINT_GROUP",

@@ -1,13 +1,32 @@
-"""The contract every registered metaheuristic keeps; a new algorithm is covered with no edits here."""
+"""The contract every registered metaheuristic and baseline keeps; a new algorithm is covered with no edits here.
+
+The baselines (``kind = "baseline"``: CMA-ES, NGOpt, L-BFGS-B, ...) run their libraries; a case whose
+library is not installed is skipped with the install hint, and an NGOpt case that lands on nevergrad's
+MetaModel under NumPy >= 2.4 (facebookresearch/nevergrad#1612, a bug of the library) is an expected failure.
+"""
 
 import numpy as np
 import pytest
 
+import harness
 import optimizers
-from harness import minimize
+from optimizers.adapters import MissingLibraryError
 from problems.base import Function
 
-METAHEURISTICS = [n for n in optimizers.available() if optimizers.entry(n).cls.kind == "metaheuristic"]
+METAHEURISTICS = [n for n in optimizers.available()
+                  if optimizers.entry(n).cls.kind in ("metaheuristic", "baseline")]
+
+
+def minimize(name, *args, **kwargs):
+    """``harness.minimize``, with a baseline's missing library a skip and nevergrad's known bug an xfail."""
+    try:
+        return harness.minimize(name, *args, **kwargs)
+    except MissingLibraryError as exc:
+        pytest.skip(str(exc))
+    except harness.OptimizerFailure as exc:
+        if "facebookresearch/nevergrad#1612" in str(exc):
+            pytest.xfail(str(exc))
+        raise
 
 
 def sphere(X):
@@ -50,7 +69,10 @@ def test_same_seed_same_trace_alone_or_in_a_batch(name):
 
 
 def test_evaluations_match_what_the_algorithm_declares(name):
-    opt = optimizers.get(name)
+    try:
+        opt = optimizers.get(name)
+    except MissingLibraryError as exc:
+        pytest.skip(str(exc))
     res = minimize(opt, "f2", seeds=range(3), iterations=25, pop_size=30, dim=8)
     init, per_iteration = opt.evaluations(30)
     assert np.all(res.evals[:, 0] == init)
@@ -63,7 +85,7 @@ def test_evaluations_match_what_the_algorithm_declares(name):
 
 def test_an_evaluation_budget_is_never_exceeded(name):
     res = minimize(name, "f1", seeds=range(3), max_evals=777, pop_size=30, dim=5)
-    assert np.all(res.evals_used == 777)
+    assert np.all(res.evals_used == 777)  # spent exactly (plain CMA-ES stops on its own only after ~1,400)
 
 
 def test_improves_on_sphere_within_50_iterations(name):

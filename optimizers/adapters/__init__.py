@@ -1,0 +1,17 @@
+"""Baselines: yardsticks driven from their own libraries under the harness's contract.
+
+``CMA-ES`` and ``IPOP-CMA-ES`` (pycma), ``NGOpt`` and ``DE`` (Nevergrad), ``L-BFGS-B`` multistart
+(scipy) and ``RandomSearch`` (ours). Each library runs one instance per run of the batch, all runs'
+points are evaluated in one ``ctx.evaluate`` call per step (:mod:`optimizers.adapters.base`), each
+run's library is seeded from its own stream, budgets are cut exactly and bounds are the library's
+own. Their ``kind`` is ``"baseline"``; ``library`` names the library and its version.
+
+The libraries are optional (``pip install 'beetlebench[baselines]'``; scipy is a dependency): they
+are imported when an adapter is built, so importing :mod:`optimizers` never needs them, and building
+one without its library raises :class:`MissingLibraryError` with the install hint.
+"""
+
+from optimizers.adapters import cma, nevergrad, scipy, random_search  # noqa: F401,I001  (register themselves, in this order)
+from optimizers.adapters.base import INSTALL_HINT, AskTell, MissingLibraryError
+
+__all__ = ["INSTALL_HINT", "AskTell", "MissingLibraryError"]

@@ -1,0 +1,224 @@
+"""L-BFGS-B multistart, driven from scipy (``scipy.optimize.minimize(method="L-BFGS-B")``).
+
+Byrd, R. H., Lu, P., Nocedal, J. & Zhu, C. "A limited memory algorithm for bound constrained
+optimization." SIAM Journal on Scientific Computing 16(5), 1190-1208 (1995); Zhu, C., Byrd, R. H.,
+Lu, P. & Nocedal, J. "Algorithm 778: L-BFGS-B." ACM TOMS 23(4), 550-560 (1997). Library: SciPy
+(``scipy.optimize.minimize``, method ``"L-BFGS-B"``), a dependency of beetlebench.
+
+What runs is scipy's own ``minimize`` with scipy's defaults (``maxcor=10``, ``ftol=2.22e-9``,
+``gtol=1e-5``, ``maxls=20``, ``maxfun=maxiter=15000``) and its own gradient: ``jac=None``, scipy's
+forward differences with the absolute step ``eps=1e-8`` (L-BFGS-B's option), turned inward at the
+upper bound by scipy. The box is L-BFGS-B's own (``bounds=Bounds(lower, upper)``: projected
+gradient, every iterate feasible, finite-difference steps kept in the box), so every point lies in
+the box (``in_bounds``). Multistart: when ``minimize`` returns (converged, its ``maxfun``/``maxiter``,
+or an abnormal line search, as on +inf values) the run starts again from a new point uniform in the
+box, until its budget is spent; ``restarts`` counts them. The first starts are the harness's starting
+points (``minimize(initial=...)``: ``accepts_initial``), the others are drawn from the run's own
+generator.
+
+Batching. ``minimize`` is a blocking loop that calls the objective, so each run's ``minimize`` runs in
+its own (daemon) thread, and its objective hands its points to the harness and waits (the design of
+Nevergrad's "recast" optimizers). Every step, each run's latest request is served from one
+``ctx.evaluate`` call over all runs: a function value (1 point) or, through scipy's ``workers`` option
+(scipy >= 1.16: ``workers(fun, points)`` evaluates a finite-difference stencil), the D points of a
+gradient. Runs are served one after another (reply, then wait for the next request), so only one
+thread computes at a time and the numbers do not depend on thread scheduling. Every point scipy
+evaluates is charged (scipy's own ``nfev`` counts the same points); points scipy caches are not
+evaluated again. With scipy < 1.16 each stencil point is its own request (the same points and
+numbers, more steps).
+
+Budget. ``evaluations()`` is ``(1, 1)``: ``init`` evaluates every run's ``f(x0)``; a step serves one
+request (1 or D points), so the schedule's ``T`` is the evaluation budget and the loop ends when every
+run is exhausted. A request larger than what the run has left is cut to what is left (the context
+charges those points) and the run is over: its thread is stopped. Values the context turns to +inf
+(NaN objectives) are handed to scipy as +inf. What the adapter changes: when the current iterate's
+value is +inf, scipy's finite differences give a NaN gradient and its line search then asks for
+points with NaN coordinates until it gives up (``ABNORMAL`` after ``maxls`` tries); the adapter ends
+that start at the first such request instead (it is not evaluated, nor charged) and restarts, so
+every evaluated point is a finite point of the box.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import queue
+import threading
+import weakref
+
+import numpy as np
+
+from optimizers.adapters.base import AskTell, implementation_version, library_label, require, uniform_in_box
+from optimizers.registry import register
+
+
+class _Stop(BaseException):
+    """Raised inside a run's objective to end its thread (the run is over, or the state was dropped)."""
+
+
+class _Broken(Exception):
+    """Raised inside a run's objective when scipy asks for a point with a non-finite coordinate: that
+    start is over (the run restarts), nothing is evaluated or charged."""
+
+
+class _Run:
+    """One run's thread and the hand-off with it: ``requests`` (thread -> harness) and ``replies``."""
+
+    def __init__(self, starts, rng, lower, upper, options: dict, batched: bool):
+        self.requests: queue.SimpleQueue = queue.SimpleQueue()
+        self.replies: queue.SimpleQueue = queue.SimpleQueue()
+        self.starts = 0  # starts the thread has made (it counts them)
+        self.start = 0  # the start of the latest request the harness took
+        self.error: BaseException | None = None
+        self.over = False
+        self.cut = False
+        args = (self.requests, self.replies, list(starts), rng, lower, upper, options, batched, self)
+        self.thread = threading.Thread(target=_work, args=args, daemon=True, name="beetlebench L-BFGS-B")
+        self.thread.start()
+
+    def stop(self) -> None:
+        """End the thread (it is waiting for a reply, or about to) and wait for it."""
+        if not self.over:
+            self.over = True
+            self.replies.put(None)
+        self.thread.join(timeout=10)
+
+
+def _work(requests, replies, starts, rng, lower, upper, options, batched, run) -> None:
+    """The thread of one run: scipy's L-BFGS-B from one start after another until told to stop."""
+    from scipy.optimize import Bounds, minimize
+
+    def ask(X):
+        if not np.isfinite(X).all():
+            raise _Broken
+        requests.put((run.starts, X))
+        values = replies.get()
+        if values is None:
+            raise _Stop
+        return values
+
+    def fun(x):
+        return float(ask(np.array(x, dtype=float)[None])[0])
+
+    opts = dict(options)
+    if batched:
+        opts["workers"] = lambda _fun, points: ask(np.array(list(points), dtype=float)).tolist()
+    box = Bounds(lower, upper)
+    try:
+        while True:
+            x0 = starts.pop(0) if starts else uniform_in_box(rng, lower, upper)
+            run.starts += 1
+            try:
+                minimize(fun, x0, method="L-BFGS-B", bounds=box, options=opts)
+            except _Broken:
+                pass
+    except _Stop:
+        pass
+    except BaseException as exc:  # handed to the harness at the next request
+        run.error = exc
+        requests.put(None)
+
+
+def _batched_differences() -> bool:
+    """scipy >= 1.16 takes ``workers`` for L-BFGS-B's finite differences."""
+    import scipy
+
+    major, minor = (int(p) for p in scipy.__version__.split(".")[:2])
+    return (major, minor) >= (1, 16)
+
+
+def _stop_all(runs) -> None:
+    for run in runs:
+        run.stop()
+
+
+@dataclasses.dataclass(frozen=True)
+class LBFGSB(AskTell):
+    """L-BFGS-B (Byrd, Lu, Nocedal & Zhu 1995) from scipy, restarted from uniform points until the budget
+    is spent; one scipy ``minimize`` per run, each in its thread (see the module docstring).
+
+    Parameters (scipy's ``minimize(method="L-BFGS-B")`` options, with scipy's defaults)
+    ----------
+    maxcor : int
+        Number of correction pairs of the limited-memory matrix (10).
+    ftol : float
+        Stop when the relative reduction of f is at most ``ftol`` (2.220446049250313e-09, i.e.
+        ``factr = 1e7``).
+    gtol : float
+        Stop when the largest projected gradient component is at most ``gtol`` (1e-5).
+    eps : float
+        Absolute step of the forward-difference gradient (1e-8).
+    maxfun, maxiter : int
+        Per start (15000 each): a start that hits either ends and the run restarts.
+    maxls : int
+        Line-search steps per iteration (20).
+    """
+
+    maxcor: int = 10
+    ftol: float = 2.2204460492503131e-09
+    gtol: float = 1e-5
+    eps: float = 1e-8
+    maxfun: int = 15000
+    maxiter: int = 15000
+    maxls: int = 20
+
+    version = implementation_version("1", "scipy")
+    library = library_label("scipy")
+    accepts_initial = True
+    evaluates_at_init = True
+
+    def __post_init__(self):
+        for name in ("maxcor", "maxfun", "maxiter", "maxls"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        for name in ("ftol", "gtol", "eps"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not value > 0:
+                raise ValueError(f"{name} must be positive, got {value!r}")
+        super().__post_init__()
+
+    def _check_library(self) -> None:
+        require("scipy.optimize", "L-BFGS-B", "scipy")
+
+    def evaluations(self, pop_size: int) -> tuple[int, int]:
+        return 1, 1
+
+    def _start(self, ctx, r: int, seeds) -> _Run:
+        rng = np.random.default_rng(int(seeds[0]))
+        starts = [] if ctx.initial is None else list(ctx.initial[r])
+        options = dict(maxcor=self.maxcor, ftol=self.ftol, gtol=self.gtol, eps=self.eps, maxfun=self.maxfun,
+                       maxiter=self.maxiter, maxls=self.maxls)
+        return _Run(starts, rng, ctx.lower.copy(), ctx.upper.copy(), options, _batched_differences())
+
+    def _closer(self, state):
+        return weakref.finalize(state, _stop_all, list(state.runs))
+
+    def _ask(self, run: _Run, left: int):
+        if run.over:
+            return None
+        message = run.requests.get()
+        if message is None:
+            run.over = True
+            raise RuntimeError(f"scipy's L-BFGS-B failed: {type(run.error).__name__}: {run.error}") from run.error
+        run.start, X = message
+        if len(X) > left:
+            X, run.cut = X[:left], True
+        return X
+
+    def _tell(self, run: _Run, X, F, complete: bool) -> None:
+        if run.cut or not complete:
+            run.stop()
+        else:
+            run.replies.put(F.copy())
+
+    def _exhausted(self, run: _Run) -> None:
+        run.stop()
+
+    def _restarts(self, run: _Run) -> int:
+        return max(run.start - 1, 0)
+
+    def _finished(self, run: _Run) -> bool:
+        return run.over
+
+
+register("L-BFGS-B", LBFGSB)
