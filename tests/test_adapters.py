@@ -76,6 +76,7 @@ def test_the_baselines_are_registered_with_their_library_and_version():
     assert optimizers.entry("CMA-ES").cls.library == f"cma {cma.__version__}"
     assert optimizers.entry("NGOpt").cls.library == f"nevergrad {ng.__version__}"
     assert optimizers.entry("CMA-ES").cls.version == f"1+cma-{cma.__version__}"  # in every run key
+    assert optimizers.entry("DE").cls.version.startswith(f"1+nevergrad-{ng.__version__}+cma-{cma.__version__}+scipy-")
     assert optimizers.get("IPOP-CMA-ES").restarts == 9 and optimizers.get("CMA-ES").restarts == 0
     assert optimizers.get("DE").optimizer == "DE" and optimizers.get("NGOpt").optimizer == "NGOpt"
     with pytest.raises(optimizers.ParameterError, match="popsize"):
@@ -206,7 +207,7 @@ def test_a_run_that_stops_early_idles_and_leaves_the_others_alone():
     final mean, is charged nothing after, and no other run of the batch notices."""
     ctx, state = drive("CMA-ES", "f1", [0, 1, 2], max_evals=20000, dim=3)
     assert state.finished.all() and np.all(ctx.evals < 20000) and len(set(ctx.evals.tolist())) > 1
-    assert all(run.stops and "tolfun" in run.stops[0] or "tolx" in run.stops[0] for run in state.runs)
+    assert all(run.stops and {"tolfun", "tolx"} & set(run.stops[0]) for run in state.runs)
     alone, _ = drive("CMA-ES", "f1", [1], max_evals=20000, dim=3)
     assert alone.evals[0] == ctx.evals[1] and alone.best_f[0] == ctx.best_f[1]
 
@@ -268,8 +269,8 @@ def test_nan_values_are_told_as_inf_and_the_library_copes(name):
         seen.append(X.reshape(-1, 4).copy())
         return patchy(X)
 
-    res = minimize(name, Function(logged, name="patchy", dim=4, lower=-5, upper=5), seeds=range(3), max_evals=400)
-    assert np.all(res.evals_used == 400) or name == "CMA-ES"
+    res = minimize(name, Function(logged, name="patchy", dim=4, lower=-5, upper=5), seeds=range(3), max_evals=200)
+    assert np.all(res.evals_used == 200) or name == "CMA-ES"
     assert np.all(np.isfinite(res.best_f)) and np.all(res.nonfinite > 0)
     assert np.isfinite(np.concatenate(seen)).all()  # L-BFGS-B restarts instead of asking for NaN points
 

@@ -80,10 +80,10 @@ def library_label(distribution: str) -> str:
     return f"{distribution} {version}" if version else f"{distribution} (not installed)"
 
 
-def implementation_version(own: str, distribution: str) -> str:
-    """The ``version`` of an adapter (part of every run key): ours and the library's, so stored runs of
+def implementation_version(own: str, *distributions: str) -> str:
+    """The ``version`` of an adapter (part of every run key): ours and the libraries', so stored runs of
     one library version are never reused for another (``"1+cma-4.6.0"``)."""
-    return f"{own}+{distribution}-{library_version(distribution) or 'missing'}"
+    return "+".join([own, *(f"{d}-{library_version(d) or 'missing'}" for d in distributions)])
 
 
 @dataclasses.dataclass
@@ -245,18 +245,40 @@ def uniform_in_box(rng: np.random.Generator, lower, upper) -> np.ndarray:
 
 
 class GlobalStream:
-    """A private copy of NumPy's global random stream for one run, for libraries that draw from
-    ``np.random`` directly (Nevergrad in places, the pycma it drives): :meth:`inside` swaps it in and out."""
+    """A private NumPy global random stream for one run, for libraries that draw from ``np.random`` directly
+    (Nevergrad in places, the pycma ``fmin`` it drives).
+
+    :meth:`inside` points ``numpy.random``'s functions (``np.random.randn``, ``np.random.seed``, ...,
+    bound methods of the global ``RandomState``) and ``numpy.random.mtrand._rand`` (what
+    ``check_random_state(None)`` returns, as in scikit-learn and scipy) at the run's own ``RandomState``,
+    and back after. Swapping the references is cheap (a few microseconds); copying the Mersenne Twister's
+    state in and out (``np.random.set_state``) costs some 50 µs a call. Code that bound a function at
+    import (``from numpy.random import randn``) would still reach the real global stream: the tests check
+    that it is never touched.
+    """
 
     def __init__(self, seed: int):
-        self.state = np.random.RandomState(int(seed)).get_state()
+        self.random_state = np.random.RandomState(int(seed))
+        self._mine = {name: getattr(self.random_state, name) for name in _GLOBAL_FUNCTIONS}
 
     @contextlib.contextmanager
     def inside(self):
-        outer = np.random.get_state()
-        np.random.set_state(self.state)
+        modules = (np.random, np.random.mtrand)
+        outer = [{name: getattr(m, name) for name in _GLOBAL_FUNCTIONS} for m in modules]
+        outer_rand = np.random.mtrand._rand
+        for module in modules:
+            for name, fn in self._mine.items():
+                setattr(module, name, fn)
+        np.random.mtrand._rand = self.random_state
         try:
             yield
         finally:
-            self.state = np.random.get_state()
-            np.random.set_state(outer)
+            for module, saved in zip(modules, outer):
+                for name, fn in saved.items():
+                    setattr(module, name, fn)
+            np.random.mtrand._rand = outer_rand
+
+
+#: numpy.random's functions that draw from (or reseed) the global RandomState.
+_GLOBAL_FUNCTIONS = tuple(name for name, fn in vars(np.random).items()
+                          if getattr(fn, "__self__", None) is np.random.mtrand._rand)

@@ -84,7 +84,7 @@ class NevergradOptimizer(AskTell):
     optimizer: str = "NGOpt"
     num_workers: int = 1
 
-    version = implementation_version("1", "nevergrad")
+    version = implementation_version("1", "nevergrad", "cma", "scipy")  # NGOpt's sub-optimizers use both
     library = library_label("nevergrad")
 
     def __post_init__(self):
