@@ -298,7 +298,8 @@ def cmd_list(args) -> int:
         for name in optimizers.available():
             entry = optimizers.entry(name)
             preset = ", ".join(f"{k}={v}" for k, v in entry.preset.items())
-            print(f"  {name:<12} {entry.cls.__name__}({preset})  [{entry.cls.kind}, {entry.origin}]")
+            library = f", {entry.cls.library}" if getattr(entry.cls, "library", "") else ""
+            print(f"  {name:<12} {entry.cls.__name__}({preset})  [{entry.cls.kind}, {entry.origin}{library}]")
         for name, why in optimizers.broken_plugins().items():
             print(f"  {name:<12} BROKEN PLUGIN: {why}")
     if "problems" in sections:

@@ -34,7 +34,7 @@ class Optimizer:
 
     Subclasses set ``version`` (bumped whenever the numbers it produces change:
     it is part of the key of every stored run) and ``kind``
-    (``"metaheuristic"`` or ``"exact"``), and implement :meth:`init`,
+    (``"metaheuristic"``, ``"baseline"`` for a library yardstick, or ``"exact"``), and implement :meth:`init`,
     :meth:`step` and :meth:`evaluations`.
     """
 

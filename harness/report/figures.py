@@ -114,7 +114,8 @@ def convergence(curves: dict, functions, algorithms, optima: dict, *, axis: str 
             iterations, evals, best = curves[alg, fn]
             y = best if optimum is None else np.maximum(best - optimum, 0.0)
             x, y = (iterations, y) if axis == "iterations" else _on_evaluations(evals, y)
-            lines.append((alg, x, np.nanquantile(y, [0.25, 0.5, 0.75], axis=0)))
+            with np.errstate(invalid="ignore"):  # a column of +inf (nothing evaluated yet) has quantile +inf
+                lines.append((alg, x, np.nanquantile(y, [0.25, 0.5, 0.75], axis=0)))
         floor = _distance_axis(ax, [q for _, _, q in lines], optimum is not None)
         for alg, x, (q1, median, q3) in lines:
             colour, marker = colours[alg]
