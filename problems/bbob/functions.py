@@ -14,7 +14,10 @@ keeps Delta f's low digits (COCO's ``f - f_opt`` in float64 cannot resolve diffe
 before; the difference is rounding.
 
 The heavy steps run in :mod:`problems.bbob.kernels` (rotations, T_osz, T_asy, the trigonometric and
-power terms, sums of squares, penalties, Gallagher's peaks); the rest is NumPy on whole blocks.
+power terms, sums of squares, penalties, Gallagher's peaks); the rest is NumPy on whole blocks. On
+the numba path most functions run as one compiled kernel instead (:data:`WHOLE`,
+:mod:`problems.bbob.kernels`), which gives its core's bits; the cores are then its reference (the
+NumPy path) and its fallback (points outside the kernel's fast ranges).
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ import math
 import numpy as np
 
 from . import kernels
-from .transforms import brs, conditioning, penalty, per_dim, powers, rotate, tasy, tosz
+from .transforms import asymmetry, brs, brs_boosted, brs_factors, conditioning, penalty, per_dim, powers, rotate, tasy, tosz
 
 #: The constants that are matrices M, stored transposed for :func:`~problems.bbob.transforms.rotate`.
 MATRICES = ("A", "M", "Q", "R")
@@ -86,9 +89,14 @@ def linear_slope(x, p):
     """f5, sum_i 5 |s_i| - s_i z_i, s_i = sign(x_opt,i) 10^((i-1)/(D-1)), z_i = x_i where x_i x_opt,i < 5^2 and
     x_opt,i elsewhere, x_opt the corner +-5 (f_linear_slope.c)."""
     best = _per_run(p, "xopt")
-    magnitude = powers(math.sqrt(100.0), x.shape[-1])
-    s = np.where(best > 0.0, magnitude, -magnitude)
+    s = _slopes(best, x.shape[-1])
     return np.where(x * best < 25.0, 5.0 * np.abs(s) - s * x, 0.0).sum(axis=-1)
+
+
+def _slopes(best, dim):
+    """f5's s_i = sign(x_opt,i) 10^((i-1)/(D-1))."""
+    magnitude = powers(math.sqrt(100.0), dim)
+    return np.where(best > 0.0, magnitude, -magnitude)
 
 
 def attractive_sector(x, p):
@@ -115,6 +123,12 @@ def rosenbrock(x, p):
 def rosenbrock_rotated(x, p):
     """f9, Rosenbrock of z = max(1, sqrt(D)/8) R x + 1/2 (f_rosenbrock.c, the 1/2 starting COCO's sum)."""
     return kernels.active().rosenbrock(rotate(p["M"], x, offset=np.full(p["M"].shape[::2], 0.5)))
+
+
+@per_dim
+def _halves(dim):
+    """f9's 1/2 added to each coordinate (its offset for one run)."""
+    return np.full(dim, 0.5)
 
 
 def ellipsoid(x, p):
@@ -252,15 +266,20 @@ def lunacek(x, p):
     x_hat = 2 sign(x_opt) x, z = Q Lambda^100 R (x_hat - mu0), mu0 = 2.5, s = 1 - 1/(2 sqrt(D + 20) - 8.2),
     mu1 = -sqrt((mu0^2 - 1)/s) (f_lunacek_bi_rastrigin.c)."""
     dim = x.shape[-1]
-    mu0 = 2.5
-    s = 1.0 - 0.5 / (math.sqrt(dim + 20.0) - 4.1)
-    mu1 = -math.sqrt((mu0 * mu0 - 1.0) / s)
+    mu0, mu1, s = _lunacek_constants(dim)
     xhat = 2.0 * x * _per_run(p, "sign")
     z = rotate(p["Q"], rotate(p["A"], xhat - mu0))
     near = ((xhat - mu0) * (xhat - mu0)).sum(axis=-1)
     far = dim + s * ((xhat - mu1) * (xhat - mu1)).sum(axis=-1)
     cosines = kernels.active().cos(TWO_PI * z).sum(axis=-1)
     return np.minimum(near, far) + 10.0 * (dim - cosines) + 1e4 * penalty(x)
+
+
+def _lunacek_constants(dim):
+    """(mu0, mu1, s) of f24: 2.5, -sqrt((mu0^2 - 1)/s), 1 - 1/(2 sqrt(D + 20) - 8.2) (f_lunacek_bi_rastrigin.c)."""
+    mu0 = 2.5
+    s = 1.0 - 0.5 / (math.sqrt(dim + 20.0) - 4.1)
+    return mu0, -math.sqrt((mu0 * mu0 - 1.0) / s), s
 
 
 #: The core of each function id.
@@ -280,14 +299,87 @@ def prepare(constants: dict) -> dict:
             for name, value in constants.items()}
 
 
+def _run(kernel, x, *args, outputs=1):
+    """A whole-function kernel (:data:`problems.bbob.kernels.WHOLE`) on x (R, P, D): its ``outputs`` arrays (R, P),
+    then ``outside``."""
+    results = [np.empty(x.shape[:2]) for _ in range(outputs)] + [np.empty(x.shape[:2], dtype=np.bool_)]
+    kernel(x, *args, *results)
+    return results
+
+
+def _whole_sector(x, p):
+    value, outside = _run(_W.attractive_sector, x, p["M"], p["shift"])
+    return np.power(value, 0.9), outside
+
+
+def _whole_weierstrass(x, p):
+    inner, pen, outside = _run(_W.weierstrass, x, p["R"], p["shift"], p["M"], WEIERSTRASS_F0, outputs=2)
+    return 10.0 * np.power(inner, 3.0) + pen, outside
+
+
+def _whole_gallagher(x, p):
+    return _run(_W.gallagher, x, p["R"], p["centres"], p["scales"], p["log_heights"], p["heights"], -0.5 / _dim(x))
+
+
+def _dim(x):
+    return x.shape[-1]
+
+
+_W = kernels.WHOLE
+_NO_MATRIX = np.zeros((1, 0, 0))
+
+#: The numba path's whole-function kernel of each function that has one, ``(x, p) -> (Delta f, outside)``: the
+#: same bits as the core wherever ``outside`` is False (:func:`delta`).
+WHOLE = {
+    2: lambda x, p: _run(_W.ellipsoidal, x, _NO_MATRIX, p["shift"], powers(1e6, _dim(x))),
+    3: lambda x, p: _run(_W.rastrigin_separable, x, p["shift"], asymmetry(0.2, _dim(x)), conditioning(10.0, _dim(x))),
+    4: lambda x, p: _run(_W.bueche_rastrigin, x, p["shift"], brs_factors(_dim(x)), brs_boosted(_dim(x))),
+    5: lambda x, p: _run(_W.linear_slope, x, p["xopt"], _slopes(p["xopt"], _dim(x))),
+    6: _whole_sector,
+    7: lambda x, p: _run(_W.step_ellipsoid, x, p["A"], p["shift"], p["Q"], powers(100.0, _dim(x))),
+    9: lambda x, p: _run(_W.rosenbrock_rotated, x, p["M"], _halves(_dim(x))),
+    10: lambda x, p: _run(_W.ellipsoidal, x, p["R"], p["shift"], powers(1e6, _dim(x))),
+    11: lambda x, p: _run(_W.ellipsoidal, x, p["R"], p["shift"], _weights(1.0e6, 1.0, _dim(x))),
+    12: lambda x, p: _run(_W.bent_cigar, x, p["R"], p["shift"], asymmetry(0.5, _dim(x)), _weights(1.0, 1.0e6, _dim(x))),
+    13: lambda x, p: _run(_W.sharp_ridge, x, p["M"], p["shift"], _weights(1.0, 1.0, _dim(x) - 1)),
+    14: lambda x, p: _run(_W.different_powers, x, p["R"], p["shift"], _power_exponents(_dim(x))),
+    15: lambda x, p: _run(_W.rastrigin_rotated, x, p["R"], p["shift"], asymmetry(0.2, _dim(x)), p["M"]),
+    16: _whole_weierstrass,
+    17: lambda x, p: _run(_W.schaffers, x, p["R"], p["shift"], asymmetry(0.5, _dim(x)), p["M"]),
+    18: lambda x, p: _run(_W.schaffers, x, p["R"], p["shift"], asymmetry(0.5, _dim(x)), p["M"]),
+    19: lambda x, p: _run(_W.griewank_rosenbrock, x, p["M"]),
+    20: lambda x, p: _run(_W.schwefel, x, p["sign"], p["two_abs_xopt"], conditioning(10.0, _dim(x))),
+    21: _whole_gallagher,
+    22: _whole_gallagher,
+    24: lambda x, p: _run(_W.lunacek, x, p["sign"], p["A"], p["Q"], *_lunacek_constants(_dim(x))),
+}
+
+
 def delta(function: int, points: np.ndarray, constants: dict) -> np.ndarray:
     """Delta f of ``function`` at ``points`` (R, P, D), run r on the instance of ``constants[.][r]``, (R, P).
 
-    The batch is cut into blocks of about :data:`BLOCK` floats (whole runs, or slices of one run's
-    points); every point is computed on its own, so the blocks change no bit.
+    On the numba path a function with a whole-function kernel (:data:`WHOLE`) runs it, and its core
+    recomputes the points the kernel leaves (outside its fast ranges, or a value not finite); otherwise
+    the core runs block by block (:func:`_by_blocks`).
     """
+    usable = kernels.active().whole and points.dtype == np.float64 and points.shape[-1] <= kernels.WHOLE_MAX_DIM
+    whole = WHOLE.get(function) if usable else None
+    if whole is None:
+        return _by_blocks(CORES[function], points, constants)
+    with np.errstate(all="ignore"):
+        values, outside = whole(points, constants)
+    redo = outside | ~np.isfinite(values)
+    for r in np.flatnonzero(redo.any(axis=1)):
+        which = np.flatnonzero(redo[r])
+        part = {name: value[r : r + 1] for name, value in constants.items()}
+        values[r, which] = _by_blocks(CORES[function], points[r : r + 1, which], part)[0]
+    return values
+
+
+def _by_blocks(core, points: np.ndarray, constants: dict) -> np.ndarray:
+    """``core`` on blocks of about :data:`BLOCK` floats (whole runs, or slices of one run's points); every point
+    is computed on its own, so the blocks change no bit."""
     runs, count, dim = points.shape
-    core = CORES[function]
     per_block = max(1, BLOCK // dim)
     run_step, point_step = max(1, per_block // max(count, 1)), max(1, min(count, per_block))
     out = np.empty((runs, count))

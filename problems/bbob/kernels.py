@@ -71,6 +71,7 @@ TASY_RANGE = (SMALLEST_NORMAL, 20.0)  # x > 0; beyond 20 the power grows so fast
 #                                       last digits move f17's and f18's sines: there COCO's own pow is used
 POWER_RANGE = (1e-50, 1e10)  # x: |e log(x)| < 691 for |e| <= 6; beyond 1e10 the last digits of t^0.1 would move
 #                             f17's and f18's sin(50 t^0.1): there COCO's own pow is used
+NUMPY_SUM_MAX = 128  # NumPy's pairwise_sum splits longer rows in halves (PW_BLOCKSIZE)
 WEIERSTRASS_A = 0.5 ** np.arange(12.0)  # f_weierstrass.c: a_k = 0.5^k, b_k = 3^k, k = 0..11
 WEIERSTRASS_B = 3.0 ** np.arange(12.0)
 
@@ -220,23 +221,38 @@ def _composites(ops, m):
     exp, log, sin, cos = m.exp, m.log, m.sin, m.cos
 
     @jit
+    def tosz_arguments(x):
+        """T_osz's two sine arguments, (1, 0.79) t for x > 0 and (0.55, 0.31) t elsewhere, t = 10 log|x|."""
+        t = 10.0 * log(abs(x))
+        positive = x > 0.0
+        return where(positive, 1.0, 0.55) * t, where(positive, 0.79, 0.31) * t
+
+    @jit
+    def tosz_finish(x, s):
+        """T_osz from the sum s of its two sines."""
+        return x * exp(0.049 * s)
+
+    @jit
     def tosz(x):
         """T_osz (RR-6829 Sec. 0.2; transform_vars_oscillate.c): sign(x) exp(xh + 0.049 (sin(c1 xh) + sin(c2 xh))),
         xh = log|x|, (c1, c2) = (10, 7.9) for x > 0, (5.5, 3.1) for x < 0; written |x| exp(0.049 (...)),
         with COCO's 10 log|x| as the sines' base argument."""
-        t = 10.0 * log(abs(x))
-        positive = x > 0.0
-        s = sin(where(positive, 1.0, 0.55) * t) + sin(where(positive, 0.79, 0.31) * t)
-        return x * exp(0.049 * s)
+        a, b = tosz_arguments(x)
+        return tosz_finish(x, sin(a) + sin(b))
 
     @jit
     def tosz_fast(x):
         return (abs(x) >= TOSZ_RANGE[0]) & (abs(x) <= TOSZ_RANGE[1])
 
     @jit
+    def tasy_power(x, c, log_x):
+        """x^(1 + c sqrt(x)) = x exp(c sqrt(x) log x), from log x."""
+        return x * exp(c * sqrt(x) * log_x)
+
+    @jit
     def tasy(x, c):
-        """T_asy (transform_vars_asymmetric.c): x^(1 + c sqrt(x)) = x exp(c sqrt(x) log x) for x > 0, x elsewhere."""
-        return where(x > 0.0, x * exp(c * sqrt(x) * log(x)), x)
+        """T_asy (transform_vars_asymmetric.c): x^(1 + c sqrt(x)) for x > 0, x elsewhere."""
+        return where(x > 0.0, tasy_power(x, c, log(x)), x)
 
     @jit
     def tasy_fast(x):
@@ -269,7 +285,7 @@ def _composites(ops, m):
     def weierstrass_fast(z):
         return abs(TWO_PI * (z + 0.5) * WEIERSTRASS_B[11]) < TRIG_RANGE
 
-    return SimpleNamespace(tosz=tosz, tosz_fast=tosz_fast, tasy=tasy, tasy_fast=tasy_fast, power=power,
+    return SimpleNamespace(tosz=tosz, tosz_arguments=tosz_arguments, tosz_finish=tosz_finish, tosz_fast=tosz_fast, tasy=tasy, tasy_power=tasy_power, tasy_fast=tasy_fast, power=power,
                            power_fast=power_fast, trig_fast=trig_fast, round_step=round_step,
                            weierstrass_term=weierstrass_term, weierstrass_fast=weierstrass_fast)
 
@@ -282,6 +298,8 @@ NUMBA_COMPOSITES = _composites(NUMBA_OPS, NUMBA_MATH)
 _nb = NUMBA_COMPOSITES
 _nb_sin, _nb_cos, _nb_trig_fast = NUMBA_MATH.sin, NUMBA_MATH.cos, _nb.trig_fast
 _nb_tosz, _nb_tosz_fast, _nb_tasy, _nb_tasy_fast = _nb.tosz, _nb.tosz_fast, _nb.tasy, _nb.tasy_fast
+_nb_tosz_arguments, _nb_tosz_finish, _nb_tasy_power = _nb.tosz_arguments, _nb.tosz_finish, _nb.tasy_power
+_nb_exp, _nb_log = NUMBA_MATH.exp, NUMBA_MATH.log
 _nb_power, _nb_power_fast, _nb_round_step = _nb.power, _nb.power_fast, _nb.round_step
 _nb_weierstrass_term, _nb_weierstrass_fast = _nb.weierstrass_term, _nb.weierstrass_fast
 
@@ -324,6 +342,220 @@ def _patch(out, fast, slow, *args):
 
 
 # ---------------------------------------------------------------------------------------------
+# Compiled steps, inlined into the loops below and into the whole-function kernels further down,
+# so that both compute the same terms in the same order. A row is
+# ``a[lo : lo + n]`` of a flat array.
+# ---------------------------------------------------------------------------------------------
+
+
+@_inline
+def _nb_tosz_libm(v):
+    """T_osz exactly as transform_vars_oscillate.c computes it, with libm."""
+    t = math.log(abs(v)) / 0.1
+    if v > 0.0:
+        return math.pow(math.exp(t + 0.49 * (math.sin(t) + math.sin(0.79 * t))), 0.1)
+    if v < 0.0:
+        return -math.pow(math.exp(t + 0.49 * (math.sin(0.55 * t) + math.sin(0.31 * t))), 0.1)
+    return v if math.isnan(v) else 0.0  # 0 (C's T_osz(0)), NaN kept
+
+
+@_inline
+def _nb_tosz_block(z, n, a, b):
+    """T_osz of z[:n] in place, in three passes (the sines' arguments, the sines, the rest: shorter loops, which
+    vectorise better), with a and b scratch of n entries; returns how many entries lie outside the fast range."""
+    bad = 0
+    for i in range(n):
+        v = z[i]
+        bad += 0 if _nb_tosz_fast(v) else 1
+        a[i], b[i] = _nb_tosz_arguments(v)
+    for i in range(n):
+        a[i] = _nb_sin(a[i]) + _nb_sin(b[i])
+    for i in range(n):
+        z[i] = _nb_tosz_finish(z[i], a[i])
+    return bad
+
+
+@_inline
+def _nb_tasy_block(z, n, c, index, scratch):
+    """T_asy of z[:n] in place, c[:n] each entry's beta (i-1)/(D-1); returns how many entries lie outside the fast
+    range. Only entries x > 0 change (x^(1 + c sqrt(x))): they are gathered into contiguous scratch (``index``,
+    int64, and the three rows of ``scratch``, n entries each), their logs and powers taken in passes of their own
+    (contiguous and short: long chains of dependent operations in one loop run slower), then scattered back."""
+    values, factors, logs = scratch[0], scratch[1], scratch[2]
+    bad, m = 0, 0
+    for i in range(n):  # branch-free: each entry is written at m, which moves on past the positive ones
+        v = z[i]
+        bad += 0 if _nb_tasy_fast(v) else 1
+        index[m] = i
+        values[m] = v
+        factors[m] = c[i]
+        m += 1 if v > 0.0 else 0
+    for k in range(m):
+        logs[k] = _nb_log(values[k])
+    for k in range(m):
+        values[k] = _nb_tasy_power(values[k], factors[k], logs[k])
+    for k in range(m):
+        z[index[k]] = values[k]
+    return bad
+
+
+@_inline
+def _nb_affine(mt, src, first, count, shift, offset, out):
+    """out[p, i] = offset[i] + sum_j M[i, j] (src[first + p, j] - shift[j]) for p < count, added in order
+    j = 0, 1, ... (transform_vars_shift.c, transform_vars_affine.c), for one run.
+
+    ``mt`` is M transposed, (D_in, D_out), so the innermost loop runs along a contiguous row; four
+    points at a time share each row of M (a point's sums do not depend on the points beside it).
+    """
+    n_in, n_out = mt.shape
+    p = 0
+    while p < count:
+        if p + 3 < count:
+            for i in range(n_out):
+                o = offset[i]
+                out[p, i] = o
+                out[p + 1, i] = o
+                out[p + 2, i] = o
+                out[p + 3, i] = o
+            q = first + p
+            for j in range(n_in):
+                s = shift[j]
+                x0, x1, x2, x3 = src[q, j] - s, src[q + 1, j] - s, src[q + 2, j] - s, src[q + 3, j] - s
+                for i in range(n_out):
+                    m = mt[j, i]
+                    out[p, i] += m * x0
+                    out[p + 1, i] += m * x1
+                    out[p + 2, i] += m * x2
+                    out[p + 3, i] += m * x3
+            p += 4
+        else:
+            for i in range(n_out):
+                out[p, i] = offset[i]
+            for j in range(n_in):
+                xj = src[first + p, j] - shift[j]
+                for i in range(n_out):
+                    out[p, i] += mt[j, i] * xj
+            p += 1
+
+
+@_inline
+def _nb_numpy_sum(a, lo, n):
+    """A row's sum as ``ndarray.sum(axis=-1)`` adds it, for n <= 128 (:data:`NUMPY_SUM_MAX`): 0 plus NumPy's
+    pairwise_sum (loops_utils.h), which adds in order below 8 entries, and else in eight interleaved partial
+    sums, combined as ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7)), then the last n mod 8 entries in order."""
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += a[lo + i]
+        return 0.0 + res
+    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+    i = 8
+    while i < n - n % 8:
+        r0 += a[lo + i]
+        r1 += a[lo + i + 1]
+        r2 += a[lo + i + 2]
+        r3 += a[lo + i + 3]
+        r4 += a[lo + i + 4]
+        r5 += a[lo + i + 5]
+        r6 += a[lo + i + 6]
+        r7 += a[lo + i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return 0.0 + res
+
+
+@_inline
+def _nb_penalty(x, lo, n):
+    """f_pen of a row: sum_i max(0, |x_i| - 5)^2, in order (transform_obj_penalize.c)."""
+    s = 0.0
+    for i in range(n):
+        e = max(abs(x[lo + i]) - 5.0, 0.0)
+        s += e * e
+    return s
+
+
+@_inline
+def _nb_weighted_squares(z, lo, w, n):
+    """sum_i (w_i z_i) z_i of a row, in order (f_ellipsoid.c, f_discus.c, ...)."""
+    s = 0.0
+    for i in range(n):
+        s += w[i] * z[lo + i] * z[lo + i]
+    return s
+
+
+@_inline
+def _nb_rosenbrock(z, lo, n):
+    """100 sum_i (z_i^2 - z_{i+1})^2 + sum_i (z_i - 1)^2 of a row, both sums in order (f_rosenbrock.c)."""
+    s1, s2 = 0.0, 0.0
+    for i in range(lo, lo + n - 1):
+        a = z[i] * z[i] - z[i + 1]
+        s1 += a * a
+        b = z[i] - 1.0
+        s2 += b * b
+    return 100.0 * s1 + s2
+
+
+@_inline
+def _nb_sector(z, lo, xopt, n):
+    """sum_i (s_i z_i) z_i of a row, s_i = 100^2 where x_opt,i z_i > 0 and 1 elsewhere, in order (f_attractive_sector.c)."""
+    s = 0.0
+    for i in range(n):
+        v = z[lo + i]
+        s += (100.0 * 100.0 * v if xopt[i] * v > 0.0 else v) * v
+    return s
+
+
+@_inline
+def _nb_peak(d, log_heights, heights, fac):
+    """Gallagher's highest peak h_k exp(fac d_k) from the distances d_k: the peak is chosen by log h_k + fac d_k
+    (the first largest), and only its exp is taken (libm's)."""
+    best = 0
+    best_log = log_heights[0] + fac * d[0]
+    for k in range(1, d.size):
+        v = log_heights[k] + fac * d[k]
+        if v > best_log:
+            best, best_log = k, v
+    return heights[best] * math.exp(fac * d[best])
+
+
+@_inline
+def _nb_gallagher(t, count, centres, scales, log_heights, heights, fac, d, out):
+    """out[p] = the highest Gallagher peak at t[p] for p < count, one run: d_k = sum_j s_jk (t_j - y_jk)^2 added in
+    order j = 0, 1, ... (``centres`` and ``scales`` (D, K); four points at a time share each row of them, ``d``
+    scratch (4, K))."""
+    dim, peaks = centres.shape
+    p = 0
+    while p < count:
+        if p + 3 < count:
+            d[:] = 0.0
+            for j in range(dim):
+                t0, t1, t2, t3 = t[p, j], t[p + 1, j], t[p + 2, j], t[p + 3, j]
+                for k in range(peaks):
+                    y, s = centres[j, k], scales[j, k]
+                    e0, e1, e2, e3 = t0 - y, t1 - y, t2 - y, t3 - y
+                    d[0, k] += s * e0 * e0
+                    d[1, k] += s * e1 * e1
+                    d[2, k] += s * e2 * e2
+                    d[3, k] += s * e3 * e3
+            for q in range(4):
+                out[p + q] = _nb_peak(d[q], log_heights, heights, fac)
+            p += 4
+        else:
+            d[0, :] = 0.0
+            for j in range(dim):
+                tj = t[p, j]
+                for k in range(peaks):
+                    diff = tj - centres[j, k]
+                    d[0, k] += scales[j, k] * diff * diff
+            out[p] = _nb_peak(d[0], log_heights, heights, fac)
+            p += 1
+
+
+# ---------------------------------------------------------------------------------------------
 # Compiled loops (the numba path); a loop with a fast range returns how many entries lie outside it
 # ---------------------------------------------------------------------------------------------
 
@@ -348,11 +580,8 @@ def _loop_cos(x, out):
 
 @_jit
 def _loop_tosz(x, out):
-    bad = 0
-    for i in range(x.size):
-        out[i] = _nb_tosz(x[i])
-        bad += 0 if _nb_tosz_fast(x[i]) else 1
-    return bad
+    out[:] = x
+    return _nb_tosz_block(out, out.size, np.empty(out.size), np.empty(out.size))
 
 
 @_jit
@@ -414,127 +643,55 @@ def _loop_katsuura(z, out):
 
 @_jit
 def _loop_tosz_libm(x, out):
-    """T_osz exactly as transform_vars_oscillate.c computes it, with libm."""
     for i in range(x.size):
-        v = x[i]
-        t = math.log(abs(v)) / 0.1
-        if v > 0.0:
-            out[i] = math.pow(math.exp(t + 0.49 * (math.sin(t) + math.sin(0.79 * t))), 0.1)
-        elif v < 0.0:
-            out[i] = -math.pow(math.exp(t + 0.49 * (math.sin(0.55 * t) + math.sin(0.31 * t))), 0.1)
-        else:
-            out[i] = v if math.isnan(v) else 0.0  # 0 (C's T_osz(0)), NaN kept
+        out[i] = _nb_tosz_libm(x[i])
 
 
 @_jit
 def _loop_penalty(x, out):
-    """sum_i max(0, |x_i| - 5)^2 per row of x (M, D), in order i = 0, 1, ... (transform_obj_penalize.c)."""
+    """f_pen of each row of x (M, D)."""
+    flat = x.reshape(x.size)
     for row in range(x.shape[0]):
-        s = 0.0
-        for i in range(x.shape[1]):
-            e = max(abs(x[row, i]) - 5.0, 0.0)
-            s += e * e
-        out[row] = s
+        out[row] = _nb_penalty(flat, row * x.shape[1], x.shape[1])
 
 
 @_jit
 def _loop_sector(z, xopt, out):
-    """sum_i (s_i z_i) z_i, s_i = 100^2 where x_opt,i z_i > 0 and 1 elsewhere, per point of z (R, P, D), in order
-    (f_attractive_sector.c)."""
+    """f6's sum for each point of z (R, P, D), x_opt (R, D)."""
     for r in range(z.shape[0]):
         for p in range(z.shape[1]):
-            s = 0.0
-            for i in range(z.shape[2]):
-                v = z[r, p, i]
-                s += (100.0 * 100.0 * v if xopt[r, i] * v > 0.0 else v) * v
-            out[r, p] = s
+            out[r, p] = _nb_sector(z[r, p], 0, xopt[r], z.shape[2])
 
 
 @_jit
 def _loop_weighted_squares(z, w, out):
-    """sum_i (w_i z_i) z_i per row of z (M, D), in order i = 0, 1, ... (f_ellipsoid.c, f_discus.c, ...)."""
+    """sum_i (w_i z_i) z_i for each row of z (M, D)."""
+    flat = z.reshape(z.size)
     for row in range(z.shape[0]):
-        s = 0.0
-        for i in range(z.shape[1]):
-            s += w[i] * z[row, i] * z[row, i]
-        out[row] = s
+        out[row] = _nb_weighted_squares(flat, row * z.shape[1], w, z.shape[1])
 
 
 @_jit
 def _loop_rosenbrock(z, out):
-    """100 sum_i (z_i^2 - z_{i+1})^2 + sum_i (z_i - 1)^2 per row, both sums in order (f_rosenbrock.c)."""
+    """Rosenbrock's sums for each row of z (M, D)."""
+    flat = z.reshape(z.size)
     for row in range(z.shape[0]):
-        s1, s2 = 0.0, 0.0
-        for i in range(z.shape[1] - 1):
-            a = z[row, i] * z[row, i] - z[row, i + 1]
-            s1 += a * a
-            b = z[row, i] - 1.0
-            s2 += b * b
-        out[row] = 100.0 * s1 + s2
+        out[row] = _nb_rosenbrock(flat, row * z.shape[1], z.shape[1])
 
 
 @_jit
 def _loop_rotate(mt, x, shift, offset, out):
-    """out[r, p, i] = offset[r, i] + sum_j M[r, i, j] (x[r, p, j] - shift[r, j]), added in order j = 0, 1, ...
-
-    ``mt`` is M transposed, (R, D_in, D_out), so the innermost loop runs along a contiguous row; four
-    points at a time share each row of M (a point's sums do not depend on the points beside it).
-    """
-    n_out = out.shape[2]
+    """out[r] = offset[r] + M[r] (x[r] - shift[r]) for each run r, ``mt`` (R, D_in, D_out) the M transposed."""
     for r in range(x.shape[0]):
-        p = 0
-        while p < x.shape[1]:
-            if p + 3 < x.shape[1]:
-                for i in range(n_out):
-                    o = offset[r, i]
-                    out[r, p, i] = o
-                    out[r, p + 1, i] = o
-                    out[r, p + 2, i] = o
-                    out[r, p + 3, i] = o
-                for j in range(x.shape[2]):
-                    s = shift[r, j]
-                    x0, x1, x2, x3 = x[r, p, j] - s, x[r, p + 1, j] - s, x[r, p + 2, j] - s, x[r, p + 3, j] - s
-                    for i in range(n_out):
-                        m = mt[r, j, i]
-                        out[r, p, i] += m * x0
-                        out[r, p + 1, i] += m * x1
-                        out[r, p + 2, i] += m * x2
-                        out[r, p + 3, i] += m * x3
-                p += 4
-            else:
-                for i in range(n_out):
-                    out[r, p, i] = offset[r, i]
-                for j in range(x.shape[2]):
-                    xj = x[r, p, j] - shift[r, j]
-                    for i in range(n_out):
-                        out[r, p, i] += mt[r, j, i] * xj
-                p += 1
+        _nb_affine(mt[r], x[r], 0, x.shape[1], shift[r], offset[r], out[r])
 
 
 @_jit
 def _loop_gallagher(t, centres, scales, log_heights, heights, fac, out):
-    """max_k h_k exp(fac d_k), d_k = sum_j s_jk (t_j - y_jk)^2 added in order j = 0, 1, ..., per point (R, P).
-
-    ``centres`` and ``scales`` are (R, D, K). The peak is chosen by log h_k + fac d_k (the first
-    largest), and only its exp is taken (libm's).
-    """
-    peaks = centres.shape[2]
-    d = np.empty(peaks)
+    """The highest Gallagher peak at each point of t (R, P, D); ``centres`` and ``scales`` are (R, D, K)."""
+    d = np.empty((4, centres.shape[2]))
     for r in range(t.shape[0]):
-        for p in range(t.shape[1]):
-            d[:] = 0.0
-            for j in range(t.shape[2]):
-                tj = t[r, p, j]
-                for k in range(peaks):
-                    diff = tj - centres[r, j, k]
-                    d[k] += scales[r, j, k] * diff * diff
-            best = 0
-            best_log = log_heights[r, 0] + fac * d[0]
-            for k in range(1, peaks):
-                v = log_heights[r, k] + fac * d[k]
-                if v > best_log:
-                    best, best_log = k, v
-            out[r, p] = heights[r, best] * math.exp(fac * d[best])
+        _nb_gallagher(t[r], t.shape[1], centres[r], scales[r], log_heights[r], heights[r], fac, d, out[r])
 
 
 def _fresh(x):
@@ -600,6 +757,481 @@ def _compiled_gallagher(t, centres, scales, log_heights, heights, fac):
     out = np.empty(t.shape[:2])
     _loop_gallagher(t, centres, scales, log_heights, heights, float(fac), out)
     return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Whole-function kernels (the numba path of most functions, :data:`WHOLE`)
+#
+# The cores of :mod:`problems.bbob.functions` run step by step: a rotation, then T_osz, then a sum,
+# each a pass over the whole batch with its own temporaries and its own call. These kernels compute
+# a function for a block of points at a time (one run's points, at most :data:`BLOCK_FLOATS`
+# floats), in scratch that stays in cache, with the steps above inlined: the same IEEE operations
+# in the same order as the core, so the same bits (``tests/test_bbob.py`` checks each against its
+# core on the NumPy path). Sums that the cores leave to ``ndarray.sum`` are added as NumPy adds
+# them (:func:`_nb_numpy_sum`), so the kernels serve D <= :data:`WHOLE_MAX_DIM`.
+#
+# Only the fast arithmetic is here. A kernel marks in ``outside`` (R, P) the points of each block in
+# which an entry left one of its fast ranges; :func:`problems.bbob.functions.delta` recomputes them,
+# and any point whose value is not finite, with the core, which hands them to libm as COCO computes
+# them. A point's value does not depend on the points beside it, so neither the blocks nor the
+# recomputation change a bit. Every kernel takes the points ``x`` (R, P, D) and the run constants of
+# its core (leading axis R; a matrix M as ``mt`` = M transposed, (R, D, D)), and writes ``out`` and
+# ``outside`` (R, P). They live in this module because numba's cache checks only the source file of
+# a compiled function: kernels inlining steps of another file could be served stale.
+# ---------------------------------------------------------------------------------------------
+
+#: Floats per block of points (at least one point): each scratch array of a block is 8 KB.
+BLOCK_FLOATS = 1024
+#: The largest D the whole-function kernels serve: their sums over coordinates follow ``ndarray.sum`` up to
+#: this many entries.
+WHOLE_MAX_DIM = NUMPY_SUM_MAX
+
+
+@_inline
+def _block(x):
+    """(points per block, dim) for x (R, P, D)."""
+    dim = x.shape[2]
+    return max(1, min(x.shape[1], BLOCK_FLOATS // dim)), dim
+
+
+@_inline
+def _tile(c, count):
+    """c (D,) repeated for ``count`` points: the per-coordinate constant of each entry of a flat block."""
+    dim = c.size
+    tiled = np.empty(count * dim)
+    for p in range(count):
+        for i in range(dim):
+            tiled[p * dim + i] = c[i]
+    return tiled
+
+
+@_inline
+def _shift(x, r, first, count, shift, z):
+    """z[p] = x[r, first + p] - x_opt (transform_vars_shift.c)."""
+    for p in range(count):
+        for i in range(x.shape[2]):
+            z[p, i] = x[r, first + p, i] - shift[r, i]
+
+
+@_inline
+def _mark(outside, r, first, count, entries_outside):
+    """The block's points are recomputed if any of its entries left a fast range."""
+    for p in range(first, first + count):
+        outside[r, p] = entries_outside > 0
+
+
+@_inline
+def _add_penalty(x, r, first, count, weight, out):
+    """out[r, first + p] += weight f_pen(x[r, first + p]) (transform_obj_penalize.c)."""
+    dim = x.shape[2]
+    for p in range(first, first + count):
+        out[r, p] += weight * _nb_penalty(x[r, p], 0, dim)
+
+
+@_inline
+def _rastrigin_block(z, count, dim, cosines, squares, out, r, first):
+    """10 (D - sum_i cos(2 pi z_i)) + sum_i z_i^2 for each point of the flat block z (f_rastrigin.c, the sums as
+    ``ndarray.sum``); returns how many cosine arguments left the fast range."""
+    outside = 0
+    for e in range(count * dim):
+        a = TWO_PI * z[e]
+        outside += 0 if _nb_trig_fast(a) else 1
+        cosines[e] = _nb_cos(a)
+        squares[e] = z[e] * z[e]
+    for p in range(count):
+        out[r, first + p] = 10.0 * (dim - _nb_numpy_sum(cosines, p * dim, dim)) + _nb_numpy_sum(squares, p * dim, dim)
+    return outside
+
+
+# ---------------------------------------------------------------------------------------------
+# Whole-function kernels, in the order of the functions
+# ---------------------------------------------------------------------------------------------
+
+
+@_jit
+def _whole_ellipsoidal(x, mt, shift, w, out, outside):
+    """f2, f10, f11: sum_i w_i z_i^2, z = T_osz(R (x - x_opt)), or T_osz(x - x_opt) where ``mt`` is (R, 0, 0)
+    (f_ellipsoid.c, f_discus.c)."""
+    count, dim = _block(x)
+    y, a, b = np.empty((count, dim)), np.empty(count * dim), np.empty(count * dim)
+    flat = y.reshape(count * dim)
+    for r in range(x.shape[0]):
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            if mt.shape[1]:
+                _nb_affine(mt[r], x[r], first, n, shift[r], np.zeros(dim), y)
+            else:
+                _shift(x, r, first, n, shift, y)
+            bad = _nb_tosz_block(flat, n * dim, a, b)
+            for p in range(n):
+                out[r, first + p] = _nb_weighted_squares(flat, p * dim, w, dim)
+            _mark(outside, r, first, n, bad)
+
+
+@_jit
+def _whole_rastrigin_separable(x, shift, c, scale, out, outside):
+    """f3: Rastrigin of z = Lambda^10 T_asy^0.2(T_osz(x - x_opt)), ``c`` T_asy's beta (i-1)/(D-1), ``scale`` the
+    diagonal of Lambda^10 (f_rastrigin.c)."""
+    count, dim = _block(x)
+    y, a, b = np.empty((count, dim)), np.empty(count * dim), np.empty(count * dim)
+    flat = y.reshape(count * dim)
+    c, scale = _tile(c, count), _tile(scale, count)
+    index, scratch = np.empty(count * dim, np.int64), np.empty((3, count * dim))
+    for r in range(x.shape[0]):
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            _shift(x, r, first, n, shift, y)
+            bad = _nb_tosz_block(flat, n * dim, a, b) + _nb_tasy_block(flat, n * dim, c, index, scratch)
+            for e in range(n * dim):
+                flat[e] = scale[e] * flat[e]
+            bad += _rastrigin_block(flat, n, dim, a, b, out, r, first)
+            _mark(outside, r, first, n, bad)
+
+
+@_jit
+def _whole_bueche_rastrigin(x, shift, factor, boosted, out, outside):
+    """f4: Rastrigin of z = s T_osz(x - x_opt) + 100 f_pen(x), s_i = ``boosted`` (10 ``factor``) on the odd
+    coordinates (1-based) where T_osz is positive, ``factor`` 10^((i-1)/(2(D-1))) elsewhere (f_bueche_rastrigin.c)."""
+    count, dim = _block(x)
+    y, a, b = np.empty((count, dim)), np.empty(count * dim), np.empty(count * dim)
+    flat = y.reshape(count * dim)
+    factor, boosted = _tile(factor, count), _tile(boosted, count)
+    for r in range(x.shape[0]):
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            _shift(x, r, first, n, shift, y)
+            bad = _nb_tosz_block(flat, n * dim, a, b)
+            for e in range(n * dim):
+                flat[e] = (boosted[e] if flat[e] > 0.0 else factor[e]) * flat[e]
+            bad += _rastrigin_block(flat, n, dim, a, b, out, r, first)
+            _add_penalty(x, r, first, n, 100.0, out)
+            _mark(outside, r, first, n, bad)
+
+
+@_jit
+def _whole_linear_slope(x, best, slopes, out, outside):
+    """f5: sum_i 5 |s_i| - s_i x_i where x_i x_opt,i < 5^2, 0 elsewhere, ``slopes`` s (R, D), ``best`` x_opt
+    (f_linear_slope.c; the sum as ``ndarray.sum``)."""
+    dim = x.shape[2]
+    terms = np.empty(dim)
+    for r in range(x.shape[0]):
+        for p in range(x.shape[1]):
+            for i in range(dim):
+                s, v = slopes[r, i], x[r, p, i]
+                terms[i] = 5.0 * abs(s) - s * v if v * best[r, i] < 25.0 else 0.0
+            out[r, p] = _nb_numpy_sum(terms, 0, dim)
+            outside[r, p] = False
+
+
+@_jit
+def _whole_attractive_sector(x, mt, shift, out, outside):
+    """f6 up to its final power: T_osz(sum_i (s_i z_i)^2), s_i = 100 where z_i x_opt,i > 0, z = Q Lambda^10 R
+    (x - x_opt) (f_attractive_sector.c, transform_obj_oscillate.c)."""
+    count, dim = _block(x)
+    z = np.empty((count, dim))
+    flat = z.reshape(count * dim)
+    for r in range(x.shape[0]):
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            _nb_affine(mt[r], x[r], first, n, shift[r], np.zeros(dim), z)
+            for p in range(n):
+                s = _nb_sector(flat, p * dim, shift[r], dim)
+                outside[r, first + p] = not _nb_tosz_fast(s)
+                out[r, first + p] = _nb_tosz(s)
+
+
+@_jit
+def _whole_step_ellipsoid(x, at, shift, qt, w, out, outside):
+    """f7: 0.1 max(|z_hat_1| / 1e4, sum_i w_i z_i^2) + f_pen(x), z = Q round(z_hat), z_hat = Lambda^10 R (x - x_opt)
+    (``at`` = (Lambda^10 R) transposed; f_step_ellipsoid.c)."""
+    count, dim = _block(x)
+    zhat, rounded, z = np.empty((count, dim)), np.empty((count, dim)), np.empty((count, dim))
+    flat, zero = z.reshape(count * dim), np.zeros(dim)
+    for r in range(x.shape[0]):
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            _nb_affine(at[r], x[r], first, n, shift[r], zero, zhat)
+            for p in range(n):
+                for i in range(dim):
+                    rounded[p, i] = _nb_round_step(zhat[p, i])
+            _nb_affine(qt[r], rounded, 0, n, zero, zero, z)
+            for p in range(n):
+                out[r, first + p] = 0.1 * max(abs(zhat[p, 0]) * 1.0e-4, _nb_weighted_squares(flat, p * dim, w, dim))
+            _add_penalty(x, r, first, n, 1.0, out)
+            _mark(outside, r, first, n, 0)
+
+
+@_jit
+def _whole_rosenbrock_rotated(x, mt, offset, out, outside):
+    """f9: Rosenbrock of z = max(1, sqrt(D)/8) R x + 1/2, ``mt`` the scaled R transposed, ``offset`` the 1/2s
+    (f_rosenbrock.c)."""
+    count, dim = _block(x)
+    z = np.empty((count, dim))
+    flat, zero = z.reshape(count * dim), np.zeros(dim)
+    for r in range(x.shape[0]):
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            _nb_affine(mt[r], x[r], first, n, zero, offset, z)
+            for p in range(n):
+                out[r, first + p] = _nb_rosenbrock(flat, p * dim, dim)
+            _mark(outside, r, first, n, 0)
+
+
+@_jit
+def _whole_bent_cigar(x, rt, shift, c, w, out, outside):
+    """f12: sum_i w_i z_i^2, z = R T_asy^0.5(R (x - x_opt)), ``c`` T_asy's beta (i-1)/(D-1) (f_bent_cigar.c)."""
+    count, dim = _block(x)
+    y, z = np.empty((count, dim)), np.empty((count, dim))
+    flat, zero = z.reshape(count * dim), np.zeros(dim)
+    c, index, scratch = _tile(c, count), np.empty(count * dim, np.int64), np.empty((3, count * dim))
+    for r in range(x.shape[0]):
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            _nb_affine(rt[r], x[r], first, n, shift[r], zero, y)
+            bad = _nb_tasy_block(y.reshape(count * dim), n * dim, c, index, scratch)
+            _nb_affine(rt[r], y, 0, n, zero, zero, z)
+            for p in range(n):
+                out[r, first + p] = _nb_weighted_squares(flat, p * dim, w, dim)
+            _mark(outside, r, first, n, bad)
+
+
+@_jit
+def _whole_sharp_ridge(x, mt, shift, ones, out, outside):
+    """f13: z_1^2 + 100 sqrt(sum_{i>1} z_i^2), z = Q Lambda^10 R (x - x_opt), the sum as (1 z_i) z_i
+    (f_sharp_ridge.c)."""
+    count, dim = _block(x)
+    z = np.empty((count, dim))
+    flat = z.reshape(count * dim)
+    for r in range(x.shape[0]):
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            _nb_affine(mt[r], x[r], first, n, shift[r], np.zeros(dim), z)
+            for p in range(n):
+                ridge = _nb_weighted_squares(flat, p * dim + 1, ones, dim - 1)
+                out[r, first + p] = 100.0 * math.sqrt(ridge) + z[p, 0] * z[p, 0]
+            _mark(outside, r, first, n, 0)
+
+
+@_jit
+def _whole_different_powers(x, rt, shift, e, out, outside):
+    """f14: sqrt(sum_i |z_i|^e_i), e_i = 2 + 4 (i-1)/(D-1), z = R (x - x_opt), the powers exp(e log|z|), the sum
+    as ``ndarray.sum`` (f_different_powers.c)."""
+    count, dim = _block(x)
+    z = np.empty((count, dim))
+    flat = z.reshape(count * dim)
+    e = _tile(e, count)
+    for r in range(x.shape[0]):
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            _nb_affine(rt[r], x[r], first, n, shift[r], np.zeros(dim), z)
+            bad = 0
+            for k in range(n * dim):
+                v = abs(flat[k])
+                bad += 0 if _nb_power_fast(v) else 1
+                flat[k] = _nb_log(v)
+            for k in range(n * dim):
+                flat[k] = _nb_exp(e[k] * flat[k])  # |z|^e as kernels' power: exp(e log|z|)
+            for p in range(n):
+                out[r, first + p] = math.sqrt(_nb_numpy_sum(flat, p * dim, dim))
+            _mark(outside, r, first, n, bad)
+
+
+@_jit
+def _whole_rastrigin_rotated(x, rt, shift, c, mt, out, outside):
+    """f15: Rastrigin of z = R Lambda^10 Q T_asy^0.2(T_osz(R (x - x_opt))), ``mt`` = (R Lambda^10 Q) transposed
+    (f_rastrigin.c)."""
+    count, dim = _block(x)
+    y, z, a, b = np.empty((count, dim)), np.empty((count, dim)), np.empty(count * dim), np.empty(count * dim)
+    zero = np.zeros(dim)
+    c, index, scratch = _tile(c, count), np.empty(count * dim, np.int64), np.empty((3, count * dim))
+    for r in range(x.shape[0]):
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            _nb_affine(rt[r], x[r], first, n, shift[r], zero, y)
+            flat = y.reshape(count * dim)
+            bad = _nb_tosz_block(flat, n * dim, a, b) + _nb_tasy_block(flat, n * dim, c, index, scratch)
+            _nb_affine(mt[r], y, 0, n, zero, zero, z)
+            bad += _rastrigin_block(z.reshape(count * dim), n, dim, a, b, out, r, first)
+            _mark(outside, r, first, n, bad)
+
+
+@_jit
+def _whole_weierstrass(x, rt, shift, mt, f0, out, penalty, outside):
+    """f16 up to its cube: 1/D sum_i sum_k 1/2^k cos(2 pi 3^k (z_i + 1/2)) - f0 in ``out`` and 10/D f_pen(x) in
+    ``penalty``, z = R Lambda^(1/100) Q T_osz(R (x - x_opt)), T_osz with libm as COCO (f_weierstrass.c)."""
+    count, dim = _block(x)
+    y, z, u, s = np.empty((count, dim)), np.empty((count, dim)), np.empty(count * dim), np.empty(count * dim)
+    zero = np.zeros(dim)
+    for r in range(x.shape[0]):
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            _nb_affine(rt[r], x[r], first, n, shift[r], zero, y)
+            flat = y.reshape(count * dim)
+            for e in range(n * dim):
+                flat[e] = _nb_tosz_libm(flat[e])
+            _nb_affine(mt[r], y, 0, n, zero, zero, z)
+            flat = z.reshape(count * dim)
+            bad = 0
+            for e in range(n * dim):
+                bad += 0 if _nb_weierstrass_fast(flat[e]) else 1
+                u[e] = TWO_PI * (flat[e] + 0.5)
+                s[e] = 0.0
+            for k in range(12):
+                for e in range(n * dim):
+                    s[e] += _nb_cos(u[e] * WEIERSTRASS_B[k]) * WEIERSTRASS_A[k]
+            for p in range(n):
+                out[r, first + p] = _nb_numpy_sum(s, p * dim, dim) / dim - f0
+                penalty[r, first + p] = 10.0 / dim * _nb_penalty(x[r, first + p], 0, dim)
+            _mark(outside, r, first, n, bad)
+
+
+@_jit
+def _whole_schaffers(x, rt, shift, c, mt, out, outside):
+    """f17, f18: (1/(D-1) sum_i sqrt(s_i) (1 + sin^2(50 s_i^(1/5))))^2 + 10 f_pen(x), s_i = sqrt(z_i^2 + z_{i+1}^2),
+    z = Lambda Q T_asy^0.5(R (x - x_opt)), ``mt`` = (Lambda Q) transposed; s_i^(1/5) as exp(0.1 log t_i),
+    t_i = s_i^2, the sum as ``ndarray.sum`` (f_schaffers.c)."""
+    count, dim = _block(x)
+    pairs = dim - 1
+    y, z = np.empty((count, dim)), np.empty((count, dim))
+    t, terms = np.empty(count * pairs), np.empty(count * pairs)
+    zero = np.zeros(dim)
+    c, index, scratch = _tile(c, count), np.empty(count * dim, np.int64), np.empty((3, count * dim))
+    for r in range(x.shape[0]):
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            _nb_affine(rt[r], x[r], first, n, shift[r], zero, y)
+            bad = _nb_tasy_block(y.reshape(count * dim), n * dim, c, index, scratch)
+            _nb_affine(mt[r], y, 0, n, zero, zero, z)
+            for p in range(n):
+                for i in range(pairs):
+                    t[p * pairs + i] = z[p, i] * z[p, i] + z[p, i + 1] * z[p, i + 1]
+            for e in range(n * pairs):
+                bad += 0 if _nb_power_fast(t[e]) else 1
+                terms[e] = _nb_log(t[e])
+            for e in range(n * pairs):
+                terms[e] = 50.0 * _nb_exp(0.1 * terms[e])  # 50 t^0.1, t^0.1 as kernels' power: exp(0.1 log t)
+            for e in range(n * pairs):
+                bad += 0 if _nb_trig_fast(terms[e]) else 1
+                sine = _nb_sin(terms[e])
+                terms[e] = math.sqrt(math.sqrt(t[e])) * (1.0 + sine * sine)
+            for p in range(n):
+                mean = _nb_numpy_sum(terms, p * pairs, pairs) / (dim - 1.0)
+                out[r, first + p] = mean * mean
+            _add_penalty(x, r, first, n, 10.0, out)
+            _mark(outside, r, first, n, bad)
+
+
+@_jit
+def _whole_griewank_rosenbrock(x, mt, out, outside):
+    """f19: 10/(D-1) sum_i (s_i/4000 - cos(s_i)) + 10, s_i = 100 (z_i^2 - z_{i+1})^2 + (1 - z_i)^2,
+    z = max(1, sqrt(D)/8) R x + 1/2, the sum as ``ndarray.sum`` (f_griewank_rosenbrock.c)."""
+    count, dim = _block(x)
+    pairs = dim - 1
+    z, terms = np.empty((count, dim)), np.empty(count * pairs)
+    zero = np.zeros(dim)
+    for r in range(x.shape[0]):
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            _nb_affine(mt[r], x[r], first, n, zero, zero, z)
+            for p in range(n):
+                for i in range(dim):
+                    z[p, i] = z[p, i] + 0.5
+            for p in range(n):
+                for i in range(pairs):
+                    a = z[p, i] * z[p, i] - z[p, i + 1]
+                    b = 1.0 - z[p, i]
+                    terms[p * pairs + i] = 100.0 * a * a + b * b
+            bad = 0
+            for e in range(n * pairs):
+                s = terms[e]
+                bad += 0 if _nb_trig_fast(s) else 1
+                terms[e] = s / 4000.0 - _nb_cos(s)
+            for p in range(n):
+                out[r, first + p] = 10.0 + 10.0 * _nb_numpy_sum(terms, p * pairs, pairs) / (dim - 1.0)
+            _mark(outside, r, first, n, bad)
+
+
+@_jit
+def _whole_schwefel(x, sign, two_abs, scale, out, outside):
+    """f20: -1/(100 D) sum_i z_i sin(sqrt|z_i|) + 4.189828872724339 + 100 f_pen(z / 100),
+    z = 100 (Lambda^10 (z_hat - 2|x_opt|) + 2|x_opt|), z_hat_1 = x_hat_1, z_hat_i = x_hat_i + 0.25 (x_hat_{i-1} - 2|x_opt,i-1|),
+    x_hat = 2 sign(x_opt) x, ``scale`` Lambda^10's diagonal, the sums as ``ndarray.sum`` (f_schwefel.c)."""
+    dim = x.shape[2]
+    y, excess, terms = np.empty(dim), np.empty(dim), np.empty(dim)
+    for r in range(x.shape[0]):
+        for p in range(x.shape[1]):
+            bad = 0
+            for i in range(dim):
+                y[i] = 2.0 * (sign[r, i] * x[r, p, i])
+            for i in range(dim):
+                zhat = y[i] if i == 0 else y[i] + 0.25 * (y[i - 1] - two_abs[r, i - 1])
+                z = 100.0 * (scale[i] * (zhat - two_abs[r, i]) - -two_abs[r, i])
+                e = max(abs(z) - 500.0, 0.0)
+                excess[i] = e * e
+                root = math.sqrt(abs(z))
+                bad += 0 if _nb_trig_fast(root) else 1
+                terms[i] = z * _nb_sin(root)
+            total = _nb_numpy_sum(terms, 0, dim)
+            out[r, p] = 0.01 * (_nb_numpy_sum(excess, 0, dim) + 418.9828872724339 - total / dim)
+            outside[r, p] = bad > 0
+
+
+@_jit
+def _whole_gallagher(x, rt, centres, scales, log_heights, heights, fac, out, outside):
+    """f21, f22: T_osz(10 - max_k w_k exp(fac (x - y_k)^T R^T C_k R (x - y_k)))^2 + f_pen(x), fac = -1/(2D), the
+    distances from R x (f_gallagher.c; ``centres`` and ``scales`` (R, D, K))."""
+    count, dim = _block(x)
+    t, d, tops = np.empty((count, dim)), np.empty((4, centres.shape[2])), np.empty(count)
+    zero = np.zeros(dim)
+    for r in range(x.shape[0]):
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            _nb_affine(rt[r], x[r], first, n, zero, zero, t)
+            _nb_gallagher(t, n, centres[r], scales[r], log_heights[r], heights[r], fac, d, tops)
+            for p in range(n):
+                top = 10.0 - tops[p]
+                outside[r, first + p] = not _nb_tosz_fast(top)
+                f = _nb_tosz(top)
+                out[r, first + p] = f * f
+            _add_penalty(x, r, first, n, 1.0, out)
+
+
+@_jit
+def _whole_lunacek(x, sign, at, qt, mu0, mu1, s, out, outside):
+    """f24: min(sum (x_hat - mu0)^2, D + s sum (x_hat - mu1)^2) + 10 (D - sum cos(2 pi z_i)) + 1e4 f_pen(x),
+    x_hat = 2 sign(x_opt) x, z = Q Lambda^100 R (x_hat - mu0), ``at`` = (Lambda^100 R) transposed, the sums as
+    ``ndarray.sum`` (f_lunacek_bi_rastrigin.c)."""
+    count, dim = _block(x)
+    y, v, z = np.empty((count, dim)), np.empty((count, dim)), np.empty((count, dim))
+    near, far, cosines = np.empty(dim), np.empty(dim), np.empty(count * dim)
+    zero = np.zeros(dim)
+    for r in range(x.shape[0]):
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            for p in range(n):
+                for i in range(dim):
+                    y[p, i] = 2.0 * x[r, first + p, i] * sign[r, i] - mu0
+            _nb_affine(at[r], y, 0, n, zero, zero, v)
+            _nb_affine(qt[r], v, 0, n, zero, zero, z)
+            flat = z.reshape(count * dim)
+            bad = 0
+            for e in range(n * dim):
+                a = TWO_PI * flat[e]
+                bad += 0 if _nb_trig_fast(a) else 1
+                cosines[e] = _nb_cos(a)
+            for p in range(n):
+                for i in range(dim):
+                    xhat = 2.0 * x[r, first + p, i] * sign[r, i]
+                    near[i] = (xhat - mu0) * (xhat - mu0)
+                    far[i] = (xhat - mu1) * (xhat - mu1)
+                low = min(_nb_numpy_sum(near, 0, dim), dim + s * _nb_numpy_sum(far, 0, dim))
+                out[r, first + p] = low + 10.0 * (dim - _nb_numpy_sum(cosines, p * dim, dim))
+            _add_penalty(x, r, first, n, 1e4, out)
+            _mark(outside, r, first, n, bad)
+
+
+#: The whole-function kernels by name (:data:`problems.bbob.functions.WHOLE` binds them to functions).
+WHOLE = SimpleNamespace(ellipsoidal=_whole_ellipsoidal, rastrigin_separable=_whole_rastrigin_separable, bueche_rastrigin=_whole_bueche_rastrigin, linear_slope=_whole_linear_slope, attractive_sector=_whole_attractive_sector, step_ellipsoid=_whole_step_ellipsoid, rosenbrock_rotated=_whole_rosenbrock_rotated, bent_cigar=_whole_bent_cigar, sharp_ridge=_whole_sharp_ridge, different_powers=_whole_different_powers, rastrigin_rotated=_whole_rastrigin_rotated, weierstrass=_whole_weierstrass, schaffers=_whole_schaffers, griewank_rosenbrock=_whole_griewank_rosenbrock, schwefel=_whole_schwefel, gallagher=_whole_gallagher, lunacek=_whole_lunacek)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -687,7 +1319,7 @@ def _array_gallagher(t, centres, scales, log_heights, heights, fac):
 # ---------------------------------------------------------------------------------------------
 
 
-def _path(name, sin, cos, tosz, tosz_libm, tasy, power, round_step, penalty, sector, weighted_squares, rosenbrock,
+def _path(name, whole, sin, cos, tosz, tosz_libm, tasy, power, round_step, penalty, sector, weighted_squares, rosenbrock,
           weierstrass, katsuura, rotate, gallagher):
     """A path's kernels behind one interface: float64 arrays in, fresh arrays out."""
 
@@ -752,7 +1384,7 @@ def _path(name, sin, cos, tosz, tosz_libm, tasy, power, round_step, penalty, sec
         """The highest Gallagher peak at each rotated point t (R, P, D) (f_gallagher.c)."""
         return gallagher(_fresh(t), centres, scales, log_heights, heights, fac)
 
-    return SimpleNamespace(name=name, sin=sin_, cos=cos_, tosz=tosz_, tosz_libm=tosz_libm_, tasy=tasy_, power=power_,
+    return SimpleNamespace(name=name, whole=whole, sin=sin_, cos=cos_, tosz=tosz_, tosz_libm=tosz_libm_, tasy=tasy_, power=power_,
                            round_step=round_step_, penalty=penalty_, sector=sector_,
                            weighted_squares=weighted_squares_, rosenbrock=rosenbrock_,
                            weierstrass=weierstrass_, katsuura=katsuura_, rotate=rotate_, gallagher=gallagher_)
@@ -761,6 +1393,7 @@ def _path(name, sin, cos, tosz, tosz_libm, tasy, power, round_step, penalty, sec
 _np = NUMPY_COMPOSITES
 NUMBA = _path(
     "numba",
+    whole=True,
     sin=_compiled_map(_loop_sin, _np.trig_fast, np.sin),
     cos=_compiled_map(_loop_cos, _np.trig_fast, np.cos),
     tosz=_compiled_map(_loop_tosz, _np.tosz_fast, _tosz_libm),
@@ -779,6 +1412,7 @@ NUMBA = _path(
 )
 NUMPY = _path(
     "numpy",
+    whole=False,
     sin=_array_map(NUMPY_MATH.sin, _np.trig_fast, np.sin),
     cos=_array_map(NUMPY_MATH.cos, _np.trig_fast, np.cos),
     tosz=_array_map(_np.tosz, _np.tosz_fast, _tosz_libm),

@@ -46,15 +46,23 @@ def conditioning(alpha: float, dim: int) -> np.ndarray:
 
 
 @per_dim
-def _asymmetry(beta: float, dim: int) -> np.ndarray:
+def asymmetry(beta: float, dim: int) -> np.ndarray:
     """T_asy's beta (i-1)/(D-1) (transform_vars_asymmetric.c: ``(beta i) / (D - 1.0)``)."""
     return (beta * np.arange(dim)) / (dim - 1.0)
 
 
 @per_dim
-def _brs_factors(dim: int) -> np.ndarray:
+def brs_factors(dim: int) -> np.ndarray:
     """sqrt(10)^((i-1)/(D-1)) (transform_vars_brs.c)."""
     return np.power(np.sqrt(10.0), exponents(dim))
+
+
+@per_dim
+def brs_boosted(dim: int) -> np.ndarray:
+    """Bueche-Rastrigin's s_i where x_i > 0: 10 times :func:`brs_factors` on the odd coordinates (1-based), the
+    factor itself on the even ones."""
+    factor = brs_factors(dim)
+    return np.where(np.arange(dim) % 2 == 0, factor * 10.0, factor)
 
 
 def rotate(mt, x, shift=None, offset=None):
@@ -74,13 +82,13 @@ def tosz(x):
 
 def tasy(x, beta: float):
     """T_asy^beta: x_i^(1 + beta (i-1)/(D-1) sqrt(x_i)) where x_i > 0 (RR-6829 Sec. 0.2; transform_vars_asymmetric.c)."""
-    return kernels.active().tasy(x, _asymmetry(beta, x.shape[-1]))
+    return kernels.active().tasy(x, asymmetry(beta, x.shape[-1]))
 
 
 def brs(x):
     """Bueche-Rastrigin's scaling: 10^((i-1)/(2(D-1))), times 10 on odd coordinates (1-based) where x_i > 0
     (RR-6829 f4, s_i; transform_vars_brs.c)."""
-    factor = _brs_factors(x.shape[-1])
+    factor = brs_factors(x.shape[-1])
     boost = (x > 0.0) & (np.arange(x.shape[-1]) % 2 == 0)
     return np.where(boost, factor * 10.0, factor) * x
 
