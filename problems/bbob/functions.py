@@ -369,6 +369,8 @@ def delta(function: int, points: np.ndarray, constants: dict) -> np.ndarray:
     with np.errstate(all="ignore"):
         values, outside = whole(points, constants)
     redo = outside | ~np.isfinite(values)
+    if not redo.any():
+        return values
     for r in np.flatnonzero(redo.any(axis=1)):
         which = np.flatnonzero(redo[r])
         part = {name: value[r : r + 1] for name, value in constants.items()}

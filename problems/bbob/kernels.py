@@ -523,6 +523,32 @@ def _nb_peak(d, log_heights, heights, fac):
 
 
 @_inline
+def _nb_peaks4(d, log_heights, heights, fac, out, p):
+    """:func:`_nb_peak` of four points at once, d (4, K), into out[p : p + 4] (four independent searches in one
+    loop run faster than one after another)."""
+    b0 = b1 = b2 = b3 = 0
+    v0 = log_heights[0] + fac * d[0, 0]
+    v1 = log_heights[0] + fac * d[1, 0]
+    v2 = log_heights[0] + fac * d[2, 0]
+    v3 = log_heights[0] + fac * d[3, 0]
+    for k in range(1, d.shape[1]):
+        h = log_heights[k]
+        w0, w1, w2, w3 = h + fac * d[0, k], h + fac * d[1, k], h + fac * d[2, k], h + fac * d[3, k]
+        if w0 > v0:
+            b0, v0 = k, w0
+        if w1 > v1:
+            b1, v1 = k, w1
+        if w2 > v2:
+            b2, v2 = k, w2
+        if w3 > v3:
+            b3, v3 = k, w3
+    out[p] = heights[b0] * math.exp(fac * d[0, b0])
+    out[p + 1] = heights[b1] * math.exp(fac * d[1, b1])
+    out[p + 2] = heights[b2] * math.exp(fac * d[2, b2])
+    out[p + 3] = heights[b3] * math.exp(fac * d[3, b3])
+
+
+@_inline
 def _nb_gallagher(t, count, centres, scales, log_heights, heights, fac, d, out):
     """out[p] = the highest Gallagher peak at t[p] for p < count, one run: d_k = sum_j s_jk (t_j - y_jk)^2 added in
     order j = 0, 1, ... (``centres`` and ``scales`` (D, K); four points at a time share each row of them, ``d``
@@ -541,8 +567,7 @@ def _nb_gallagher(t, count, centres, scales, log_heights, heights, fac, d, out):
                     d[1, k] += s * e1 * e1
                     d[2, k] += s * e2 * e2
                     d[3, k] += s * e3 * e3
-            for q in range(4):
-                out[p + q] = _nb_peak(d[q], log_heights, heights, fac)
+            _nb_peaks4(d, log_heights, heights, fac, out, p)
             p += 4
         else:
             d[0, :] = 0.0
@@ -821,11 +846,20 @@ def _mark(outside, r, first, count, entries_outside):
 
 
 @_inline
+def _penalty(row):
+    """f_pen of a point (:func:`_nb_penalty`). Inside the box every term is +0, so f_pen is 0 without its sum (whose
+    dependent additions cost more than the test)."""
+    beyond = False
+    for i in range(row.size):
+        beyond |= abs(row[i]) > 5.0
+    return _nb_penalty(row, 0, row.size) if beyond else 0.0
+
+
+@_inline
 def _add_penalty(x, r, first, count, weight, out):
     """out[r, first + p] += weight f_pen(x[r, first + p]) (transform_obj_penalize.c)."""
-    dim = x.shape[2]
     for p in range(first, first + count):
-        out[r, p] += weight * _nb_penalty(x[r, p], 0, dim)
+        out[r, p] += weight * _penalty(x[r, p])
 
 
 @_inline
@@ -902,7 +936,8 @@ def _whole_bueche_rastrigin(x, shift, factor, boosted, out, outside):
             _shift(x, r, first, n, shift, y)
             bad = _nb_tosz_block(flat, n * dim, a, b)
             for e in range(n * dim):
-                flat[e] = (boosted[e] if flat[e] > 0.0 else factor[e]) * flat[e]
+                v, up, down = flat[e], boosted[e], factor[e]  # both loaded, so that the choice is a select
+                flat[e] = (up if v > 0.0 else down) * v
             bad += _rastrigin_block(flat, n, dim, a, b, out, r, first)
             _add_penalty(x, r, first, n, 100.0, out)
             _mark(outside, r, first, n, bad)
@@ -1081,7 +1116,7 @@ def _whole_weierstrass(x, rt, shift, mt, f0, out, penalty, outside):
                     s[e] += _nb_cos(u[e] * WEIERSTRASS_B[k]) * WEIERSTRASS_A[k]
             for p in range(n):
                 out[r, first + p] = _nb_numpy_sum(s, p * dim, dim) / dim - f0
-                penalty[r, first + p] = 10.0 / dim * _nb_penalty(x[r, first + p], 0, dim)
+                penalty[r, first + p] = 10.0 / dim * _penalty(x[r, first + p])
             _mark(outside, r, first, n, bad)
 
 
