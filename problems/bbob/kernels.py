@@ -405,7 +405,8 @@ def _nb_affine(mt, src, first, count, shift, offset, out):
     j = 0, 1, ... (transform_vars_shift.c, transform_vars_affine.c), for one run.
 
     ``mt`` is M transposed, (D_in, D_out), so the innermost loop runs along a contiguous row; four
-    points at a time share each row of M (a point's sums do not depend on the points beside it).
+    points at a time share each row of M (a point's sums do not depend on the points beside it), and
+    each pass adds two terms, j and j + 1, to each sum (one load and store of it for two terms).
     """
     n_in, n_out = mt.shape
     p = 0
@@ -418,7 +419,19 @@ def _nb_affine(mt, src, first, count, shift, offset, out):
                 out[p + 2, i] = o
                 out[p + 3, i] = o
             q = first + p
-            for j in range(n_in):
+            j = 0
+            while j + 1 < n_in:
+                s, t = shift[j], shift[j + 1]
+                x0, x1, x2, x3 = src[q, j] - s, src[q + 1, j] - s, src[q + 2, j] - s, src[q + 3, j] - s
+                y0, y1, y2, y3 = src[q, j + 1] - t, src[q + 1, j + 1] - t, src[q + 2, j + 1] - t, src[q + 3, j + 1] - t
+                for i in range(n_out):
+                    m, k = mt[j, i], mt[j + 1, i]
+                    out[p, i] = (out[p, i] + m * x0) + k * y0
+                    out[p + 1, i] = (out[p + 1, i] + m * x1) + k * y1
+                    out[p + 2, i] = (out[p + 2, i] + m * x2) + k * y2
+                    out[p + 3, i] = (out[p + 3, i] + m * x3) + k * y3
+                j += 2
+            if j < n_in:
                 s = shift[j]
                 x0, x1, x2, x3 = src[q, j] - s, src[q + 1, j] - s, src[q + 2, j] - s, src[q + 3, j] - s
                 for i in range(n_out):
@@ -961,7 +974,7 @@ def _whole_linear_slope(x, best, slopes, out, outside):
 @_jit
 def _whole_attractive_sector(x, mt, shift, out, outside):
     """f6 up to its final power: T_osz(sum_i (s_i z_i)^2), s_i = 100 where z_i x_opt,i > 0, z = Q Lambda^10 R
-    (x - x_opt) (f_attractive_sector.c, transform_obj_oscillate.c)."""
+    (x - x_opt) (f_attractive_sector.c, transform_obj_oscillate.c); T_osz in one pass over all points."""
     count, dim = _block(x)
     z = np.empty((count, dim))
     flat = z.reshape(count * dim)
@@ -972,7 +985,8 @@ def _whole_attractive_sector(x, mt, shift, out, outside):
             for p in range(n):
                 s = _nb_sector(flat, p * dim, shift[r], dim)
                 outside[r, first + p] = not _nb_tosz_fast(s)
-                out[r, first + p] = _nb_tosz(s)
+                out[r, first + p] = s
+    _nb_tosz_block(out.reshape(out.size), out.size, np.empty(out.size), np.empty(out.size))
 
 
 @_jit
@@ -1214,7 +1228,7 @@ def _whole_schwefel(x, sign, two_abs, scale, out, outside):
 @_jit
 def _whole_gallagher(x, rt, centres, scales, log_heights, heights, fac, out, outside):
     """f21, f22: T_osz(10 - max_k w_k exp(fac (x - y_k)^T R^T C_k R (x - y_k)))^2 + f_pen(x), fac = -1/(2D), the
-    distances from R x (f_gallagher.c; ``centres`` and ``scales`` (R, D, K))."""
+    distances from R x (f_gallagher.c; ``centres`` and ``scales`` (R, D, K)); T_osz in one pass over all points."""
     count, dim = _block(x)
     t, d, tops = np.empty((count, dim)), np.empty((4, centres.shape[2])), np.empty(count)
     zero = np.zeros(dim)
@@ -1226,9 +1240,11 @@ def _whole_gallagher(x, rt, centres, scales, log_heights, heights, fac, out, out
             for p in range(n):
                 top = 10.0 - tops[p]
                 outside[r, first + p] = not _nb_tosz_fast(top)
-                f = _nb_tosz(top)
-                out[r, first + p] = f * f
-            _add_penalty(x, r, first, n, 1.0, out)
+                out[r, first + p] = top
+    _nb_tosz_block(out.reshape(out.size), out.size, np.empty(out.size), np.empty(out.size))
+    for r in range(x.shape[0]):
+        for p in range(x.shape[1]):
+            out[r, p] = out[r, p] * out[r, p] + _penalty(x[r, p])
 
 
 @_jit
