@@ -156,7 +156,7 @@ class BBOB(Problem):
         if not self.pointwise and (X.ndim < 2 or X.shape[0] != runs):
             raise ValueError(f"{self.name} is bound to {runs} runs (instances {list(self.instances)}): it evaluates "
                              f"(R, ..., D) arrays with R = {runs}, got shape {X.shape}")
-        points = np.ascontiguousarray(X).reshape(runs, -1, self.dim)
+        points = np.require(X, requirements="CW").reshape(runs, -1, self.dim)  # writable: one compiled signature
         values = _overflow_as_coco(delta(self.function, points, self._constants), points).reshape(X.shape[:-1])
         return values + self._fopt[0] if self.pointwise else values
 

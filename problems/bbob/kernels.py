@@ -359,7 +359,7 @@ def _nb_tosz_libm(v):
     return v if math.isnan(v) else 0.0  # 0 (C's T_osz(0)), NaN kept
 
 
-@_inline
+@_jit
 def _nb_tosz_block(z, n, a, b):
     """T_osz of z[:n] in place, in three passes (the sines' arguments, the sines, the rest: shorter loops, which
     vectorise better), with a and b scratch of n entries; returns how many entries lie outside the fast range."""
@@ -375,7 +375,7 @@ def _nb_tosz_block(z, n, a, b):
     return bad
 
 
-@_inline
+@_jit
 def _nb_tasy_block(z, n, c, index, scratch):
     """T_asy of z[:n] in place, c[:n] each entry's beta (i-1)/(D-1); returns how many entries lie outside the fast
     range. Only entries x > 0 change (x^(1 + c sqrt(x))): they are gathered into contiguous scratch (``index``,
@@ -399,7 +399,58 @@ def _nb_tasy_block(z, n, c, index, scratch):
     return bad
 
 
-@_inline
+@_jit
+def _nb_sin_block(x, n, factor, out):
+    """out[:n] = sin(factor x[:n]); returns how many arguments lie outside the fast range."""
+    bad = 0
+    for i in range(n):
+        a = factor * x[i]
+        bad += 0 if _nb_trig_fast(a) else 1
+        out[i] = _nb_sin(a)
+    return bad
+
+
+@_jit
+def _nb_cos_block(x, n, factor, out):
+    """out[:n] = cos(factor x[:n]); returns how many arguments lie outside the fast range."""
+    bad = 0
+    for i in range(n):
+        a = factor * x[i]
+        bad += 0 if _nb_trig_fast(a) else 1
+        out[i] = _nb_cos(a)
+    return bad
+
+
+@_jit
+def _nb_power_block(x, e, n, out):
+    """out[:n] = x^e as the composites' power, exp(e log x), for x >= 0 (out may be x), the logs in a pass of their
+    own; returns how many entries of x lie outside the fast range."""
+    bad = 0
+    for i in range(n):
+        v = x[i]
+        bad += 0 if _nb_power_fast(v) else 1
+        out[i] = _nb_log(v)
+    for i in range(n):
+        out[i] = _nb_exp(e[i] * out[i])
+    return bad
+
+
+@_jit
+def _nb_weierstrass_block(z, n, u, out):
+    """out[:n] = sum_k a_k cos(2 pi (z + 0.5) b_k) in order k = 0..11 (f_weierstrass.c), the loop over entries
+    innermost, u scratch; returns how many entries lie outside the fast range."""
+    bad = 0
+    for i in range(n):
+        u[i] = TWO_PI * (z[i] + 0.5)
+        out[i] = 0.0
+        bad += 0 if _nb_weierstrass_fast(z[i]) else 1
+    for k in range(12):
+        for i in range(n):
+            out[i] += _nb_weierstrass_term(u[i], k)
+    return bad
+
+
+@_jit
 def _nb_affine(mt, src, first, count, shift, offset, out):
     """out[p, i] = offset[i] + sum_j M[i, j] (src[first + p, j] - shift[j]) for p < count, added in order
     j = 0, 1, ... (transform_vars_shift.c, transform_vars_affine.c), for one run.
@@ -451,7 +502,7 @@ def _nb_affine(mt, src, first, count, shift, offset, out):
             p += 1
 
 
-@_inline
+@_jit
 def _nb_numpy_sum(a, lo, n):
     """A row's sum as ``ndarray.sum(axis=-1)`` adds it, for n <= 128 (:data:`NUMPY_SUM_MAX`): 0 plus NumPy's
     pairwise_sum (loops_utils.h), which adds in order below 8 entries, and else in eight interleaved partial
@@ -561,7 +612,7 @@ def _nb_peaks4(d, log_heights, heights, fac, out, p):
     out[p + 3] = heights[b3] * math.exp(fac * d[3, b3])
 
 
-@_inline
+@_jit
 def _nb_gallagher(t, count, centres, scales, log_heights, heights, fac, d, out):
     """out[p] = the highest Gallagher peak at t[p] for p < count, one run: d_k = sum_j s_jk (t_j - y_jk)^2 added in
     order j = 0, 1, ... (``centres`` and ``scales`` (D, K); four points at a time share each row of them, ``d``
@@ -600,20 +651,12 @@ def _nb_gallagher(t, count, centres, scales, log_heights, heights, fac, d, out):
 
 @_jit
 def _loop_sin(x, out):
-    bad = 0
-    for i in range(x.size):
-        out[i] = _nb_sin(x[i])
-        bad += 0 if _nb_trig_fast(x[i]) else 1
-    return bad
+    return _nb_sin_block(x, x.size, 1.0, out)
 
 
 @_jit
 def _loop_cos(x, out):
-    bad = 0
-    for i in range(x.size):
-        out[i] = _nb_cos(x[i])
-        bad += 0 if _nb_trig_fast(x[i]) else 1
-    return bad
+    return _nb_cos_block(x, x.size, 1.0, out)
 
 
 @_jit
@@ -652,17 +695,7 @@ def _loop_power(x, e, out):
 
 @_jit
 def _loop_weierstrass(z, out):
-    """sum_k a_k cos(2 pi (z + 0.5) b_k) in order k = 0..11 (f_weierstrass.c), the loop over entries innermost."""
-    bad = 0
-    u = np.empty(z.size)
-    for i in range(z.size):
-        u[i] = TWO_PI * (z[i] + 0.5)
-        out[i] = 0.0
-        bad += 0 if _nb_weierstrass_fast(z[i]) else 1
-    for k in range(12):
-        for i in range(z.size):
-            out[i] += _nb_weierstrass_term(u[i], k)
-    return bad
+    return _nb_weierstrass_block(z, z.size, np.empty(z.size), out)
 
 
 @_jit
@@ -868,22 +901,19 @@ def _penalty(row):
     return _nb_penalty(row, 0, row.size) if beyond else 0.0
 
 
-@_inline
+@_jit
 def _add_penalty(x, r, first, count, weight, out):
     """out[r, first + p] += weight f_pen(x[r, first + p]) (transform_obj_penalize.c)."""
     for p in range(first, first + count):
         out[r, p] += weight * _penalty(x[r, p])
 
 
-@_inline
+@_jit
 def _rastrigin_block(z, count, dim, cosines, squares, out, r, first):
     """10 (D - sum_i cos(2 pi z_i)) + sum_i z_i^2 for each point of the flat block z (f_rastrigin.c, the sums as
     ``ndarray.sum``); returns how many cosine arguments left the fast range."""
-    outside = 0
+    outside = _nb_cos_block(z, count * dim, TWO_PI, cosines)
     for e in range(count * dim):
-        a = TWO_PI * z[e]
-        outside += 0 if _nb_trig_fast(a) else 1
-        cosines[e] = _nb_cos(a)
         squares[e] = z[e] * z[e]
     for p in range(count):
         out[r, first + p] = 10.0 * (dim - _nb_numpy_sum(cosines, p * dim, dim)) + _nb_numpy_sum(squares, p * dim, dim)
@@ -1066,22 +1096,18 @@ def _whole_different_powers(x, rt, shift, e, out, outside):
     """f14: sqrt(sum_i |z_i|^e_i), e_i = 2 + 4 (i-1)/(D-1), z = R (x - x_opt), the powers exp(e log|z|), the sum
     as ``ndarray.sum`` (f_different_powers.c)."""
     count, dim = _block(x)
-    z = np.empty((count, dim))
+    z, powers = np.empty((count, dim)), np.empty(count * dim)
     flat = z.reshape(count * dim)
     e = _tile(e, count)
     for r in range(x.shape[0]):
         for first in range(0, x.shape[1], count):
             n = min(count, x.shape[1] - first)
             _nb_affine(rt[r], x[r], first, n, shift[r], np.zeros(dim), z)
-            bad = 0
             for k in range(n * dim):
-                v = abs(flat[k])
-                bad += 0 if _nb_power_fast(v) else 1
-                flat[k] = _nb_log(v)
-            for k in range(n * dim):
-                flat[k] = _nb_exp(e[k] * flat[k])  # |z|^e as kernels' power: exp(e log|z|)
+                flat[k] = abs(flat[k])
+            bad = _nb_power_block(flat, e, n * dim, powers)
             for p in range(n):
-                out[r, first + p] = math.sqrt(_nb_numpy_sum(flat, p * dim, dim))
+                out[r, first + p] = math.sqrt(_nb_numpy_sum(powers, p * dim, dim))
             _mark(outside, r, first, n, bad)
 
 
@@ -1115,19 +1141,10 @@ def _whole_weierstrass(x, rt, shift, mt, f0, out, penalty, outside):
         for first in range(0, x.shape[1], count):
             n = min(count, x.shape[1] - first)
             _nb_affine(rt[r], x[r], first, n, shift[r], zero, y)
-            flat = y.reshape(count * dim)
-            for e in range(n * dim):
-                flat[e] = _nb_tosz_libm(flat[e])
+            flat = y.reshape(count * dim)[: n * dim]
+            _loop_tosz_libm(flat, flat)
             _nb_affine(mt[r], y, 0, n, zero, zero, z)
-            flat = z.reshape(count * dim)
-            bad = 0
-            for e in range(n * dim):
-                bad += 0 if _nb_weierstrass_fast(flat[e]) else 1
-                u[e] = TWO_PI * (flat[e] + 0.5)
-                s[e] = 0.0
-            for k in range(12):
-                for e in range(n * dim):
-                    s[e] += _nb_cos(u[e] * WEIERSTRASS_B[k]) * WEIERSTRASS_A[k]
+            bad = _nb_weierstrass_block(z.reshape(count * dim), n * dim, u, s)
             for p in range(n):
                 out[r, first + p] = _nb_numpy_sum(s, p * dim, dim) / dim - f0
                 penalty[r, first + p] = 10.0 / dim * _penalty(x[r, first + p])
@@ -1142,7 +1159,7 @@ def _whole_schaffers(x, rt, shift, c, mt, out, outside):
     count, dim = _block(x)
     pairs = dim - 1
     y, z = np.empty((count, dim)), np.empty((count, dim))
-    t, terms = np.empty(count * pairs), np.empty(count * pairs)
+    t, terms, sines, tenths = np.empty(count * pairs), np.empty(count * pairs), np.empty(count * pairs), np.full(count * pairs, 0.1)
     zero = np.zeros(dim)
     c, index, scratch = _tile(c, count), np.empty(count * dim, np.int64), np.empty((3, count * dim))
     for r in range(x.shape[0]):
@@ -1154,15 +1171,10 @@ def _whole_schaffers(x, rt, shift, c, mt, out, outside):
             for p in range(n):
                 for i in range(pairs):
                     t[p * pairs + i] = z[p, i] * z[p, i] + z[p, i + 1] * z[p, i + 1]
+            bad += _nb_power_block(t, tenths, n * pairs, terms)
+            bad += _nb_sin_block(terms, n * pairs, 50.0, sines)
             for e in range(n * pairs):
-                bad += 0 if _nb_power_fast(t[e]) else 1
-                terms[e] = _nb_log(t[e])
-            for e in range(n * pairs):
-                terms[e] = 50.0 * _nb_exp(0.1 * terms[e])  # 50 t^0.1, t^0.1 as kernels' power: exp(0.1 log t)
-            for e in range(n * pairs):
-                bad += 0 if _nb_trig_fast(terms[e]) else 1
-                sine = _nb_sin(terms[e])
-                terms[e] = math.sqrt(math.sqrt(t[e])) * (1.0 + sine * sine)
+                terms[e] = math.sqrt(math.sqrt(t[e])) * (1.0 + sines[e] * sines[e])
             for p in range(n):
                 mean = _nb_numpy_sum(terms, p * pairs, pairs) / (dim - 1.0)
                 out[r, first + p] = mean * mean
@@ -1176,7 +1188,7 @@ def _whole_griewank_rosenbrock(x, mt, out, outside):
     z = max(1, sqrt(D)/8) R x + 1/2, the sum as ``ndarray.sum`` (f_griewank_rosenbrock.c)."""
     count, dim = _block(x)
     pairs = dim - 1
-    z, terms = np.empty((count, dim)), np.empty(count * pairs)
+    z, terms, cosines = np.empty((count, dim)), np.empty(count * pairs), np.empty(count * pairs)
     zero = np.zeros(dim)
     for r in range(x.shape[0]):
         for first in range(0, x.shape[1], count):
@@ -1190,11 +1202,9 @@ def _whole_griewank_rosenbrock(x, mt, out, outside):
                     a = z[p, i] * z[p, i] - z[p, i + 1]
                     b = 1.0 - z[p, i]
                     terms[p * pairs + i] = 100.0 * a * a + b * b
-            bad = 0
+            bad = _nb_cos_block(terms, n * pairs, 1.0, cosines)
             for e in range(n * pairs):
-                s = terms[e]
-                bad += 0 if _nb_trig_fast(s) else 1
-                terms[e] = s / 4000.0 - _nb_cos(s)
+                terms[e] = terms[e] / 4000.0 - cosines[e]
             for p in range(n):
                 out[r, first + p] = 10.0 + 10.0 * _nb_numpy_sum(terms, p * pairs, pairs) / (dim - 1.0)
             _mark(outside, r, first, n, bad)
@@ -1205,24 +1215,27 @@ def _whole_schwefel(x, sign, two_abs, scale, out, outside):
     """f20: -1/(100 D) sum_i z_i sin(sqrt|z_i|) + 4.189828872724339 + 100 f_pen(z / 100),
     z = 100 (Lambda^10 (z_hat - 2|x_opt|) + 2|x_opt|), z_hat_1 = x_hat_1, z_hat_i = x_hat_i + 0.25 (x_hat_{i-1} - 2|x_opt,i-1|),
     x_hat = 2 sign(x_opt) x, ``scale`` Lambda^10's diagonal, the sums as ``ndarray.sum`` (f_schwefel.c)."""
-    dim = x.shape[2]
-    y, excess, terms = np.empty(dim), np.empty(dim), np.empty(dim)
+    count, dim = _block(x)
+    z, excess, roots, terms = np.empty(count * dim), np.empty(count * dim), np.empty(count * dim), np.empty(count * dim)
     for r in range(x.shape[0]):
-        for p in range(x.shape[1]):
-            bad = 0
-            for i in range(dim):
-                y[i] = 2.0 * (sign[r, i] * x[r, p, i])
-            for i in range(dim):
-                zhat = y[i] if i == 0 else y[i] + 0.25 * (y[i - 1] - two_abs[r, i - 1])
-                z = 100.0 * (scale[i] * (zhat - two_abs[r, i]) - -two_abs[r, i])
-                e = max(abs(z) - 500.0, 0.0)
-                excess[i] = e * e
-                root = math.sqrt(abs(z))
-                bad += 0 if _nb_trig_fast(root) else 1
-                terms[i] = z * _nb_sin(root)
-            total = _nb_numpy_sum(terms, 0, dim)
-            out[r, p] = 0.01 * (_nb_numpy_sum(excess, 0, dim) + 418.9828872724339 - total / dim)
-            outside[r, p] = bad > 0
+        for first in range(0, x.shape[1], count):
+            n = min(count, x.shape[1] - first)
+            for p in range(n):
+                previous = 0.0
+                for i in range(dim):
+                    y = 2.0 * (sign[r, i] * x[r, first + p, i])
+                    zhat = y if i == 0 else y + 0.25 * (previous - two_abs[r, i - 1])
+                    previous = y
+                    v = 100.0 * (scale[i] * (zhat - two_abs[r, i]) - -two_abs[r, i])
+                    e = max(abs(v) - 500.0, 0.0)
+                    z[p * dim + i], excess[p * dim + i], roots[p * dim + i] = v, e * e, math.sqrt(abs(v))
+            bad = _nb_sin_block(roots, n * dim, 1.0, terms)
+            for k in range(n * dim):
+                terms[k] = z[k] * terms[k]
+            for p in range(n):
+                total = _nb_numpy_sum(terms, p * dim, dim)
+                out[r, first + p] = 0.01 * (_nb_numpy_sum(excess, p * dim, dim) + 418.9828872724339 - total / dim)
+            _mark(outside, r, first, n, bad)
 
 
 @_jit
@@ -1264,12 +1277,7 @@ def _whole_lunacek(x, sign, at, qt, mu0, mu1, s, out, outside):
                     y[p, i] = 2.0 * x[r, first + p, i] * sign[r, i] - mu0
             _nb_affine(at[r], y, 0, n, zero, zero, v)
             _nb_affine(qt[r], v, 0, n, zero, zero, z)
-            flat = z.reshape(count * dim)
-            bad = 0
-            for e in range(n * dim):
-                a = TWO_PI * flat[e]
-                bad += 0 if _nb_trig_fast(a) else 1
-                cosines[e] = _nb_cos(a)
+            bad = _nb_cos_block(z.reshape(count * dim), n * dim, TWO_PI, cosines)
             for p in range(n):
                 for i in range(dim):
                     xhat = 2.0 * x[r, first + p, i] * sign[r, i]
