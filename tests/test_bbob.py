@@ -14,7 +14,7 @@ from cocoex.bare_problem import BareProblem
 import problems
 from harness import minimize
 from problems import bbob
-from problems.bbob import BBOB, FUNCTIONS, GROUPS, kernels
+from problems.bbob import BBOB, FUNCTIONS, GROUPS, functions, kernels
 from problems.bbob.instances import compute_rotation, gauss, unif
 
 DIMS = (2, 3, 5, 10, 20, 40)
@@ -179,15 +179,52 @@ def test_a_point_gives_the_same_bits_alone_or_in_any_batch(f):
 
 @pytest.mark.parametrize("f", FUNCTION_IDS)
 def test_the_numba_path_gives_the_numpy_paths_bits(f):
+    """The numba path (the whole-function kernel where the function has one, its core for the points the kernel
+    leaves: here the ones outside the box and on x_opt's coordinates) against the cores on the NumPy path; and
+    beyond the kernels' largest D, the cores on both paths."""
     rng = np.random.default_rng(100 + f)
-    for dim in (2, 7, 20):
+    for dim in (2, 3, 7, 9, 20, 40, kernels.WHOLE_MAX_DIM + 2):
         X = np.concatenate([rng.uniform(-5, 5, (3, 6, dim)), rng.uniform(-60, 60, (3, 2, dim))], axis=1)
         X[0, 0, 0] = 0.0
+        X[1, 1, ::2] = bbob.instance_data(f, 9, dim).xopt[::2]
+        X[2, 2] = np.nextafter(bbob.instance_data(f, 15, dim).xopt, np.inf)
         problem = BBOB(f, dim).for_runs((2, 9, 15))
-        compiled = problem(X)
-        with kernels.using(kernels.NUMPY):
-            reference = problem(X)
-        np.testing.assert_array_equal(compiled, reference)
+        with np.errstate(all="ignore"):
+            compiled = problem(X)
+            with kernels.using(kernels.NUMPY):
+                reference = problem(X)
+        np.testing.assert_array_equal(compiled, reference, err_msg=f"f{f} D={dim}")
+
+
+@pytest.mark.parametrize("f", sorted(functions.WHOLE))
+def test_a_whole_function_kernel_gives_its_cores_bits(f):
+    """Inside the box, the kernel itself computes every point (it leaves none to the core), with the core's bits;
+    blocks of any size (runs of 1, 5 and 300 points) give the same."""
+    rng = np.random.default_rng(200 + f)
+    for dim in (2, 5, 20):
+        seeds = (1, 4, 6, 13)
+        X = rng.uniform(-5, 5, (len(seeds), 300, dim))
+        constants = BBOB(f, dim).for_runs(seeds)._constants
+        with np.errstate(all="ignore"):
+            values, outside = functions.WHOLE[f](X, constants)
+            with kernels.using(kernels.NUMPY):
+                reference = functions.delta(f, X, constants)
+        assert not outside.any(), f"f{f} D={dim}: {outside.sum()} points left to the core"
+        np.testing.assert_array_equal(values, reference, err_msg=f"f{f} D={dim}")
+        for count in (1, 5):
+            np.testing.assert_array_equal(functions.WHOLE[f](X[:, :count].copy(), constants)[0], values[:, :count])
+
+
+def test_numpy_order_sums_are_ndarray_sums():
+    rng = np.random.default_rng(3)
+    for n in range(1, kernels.NUMPY_SUM_MAX + 1):
+        rows = rng.normal(size=(20, n)) * np.exp(rng.uniform(-30, 30, (20, n)))
+        rows[0] = -0.0
+        sums = rows.sum(axis=-1)
+        flat = rows.reshape(-1)
+        for r in range(len(rows)):
+            assert kernels._nb_numpy_sum(flat, r * n, n) == sums[r], (n, r)
+        assert math.copysign(1.0, kernels._nb_numpy_sum(flat, 0, n)) == math.copysign(1.0, sums[0])
 
 
 def _awkward(rng, n=4000):

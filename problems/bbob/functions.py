@@ -27,7 +27,19 @@ import math
 import numpy as np
 
 from . import kernels
-from .transforms import asymmetry, brs, brs_boosted, brs_factors, conditioning, penalty, per_dim, powers, rotate, tasy, tosz
+from .transforms import (
+    asymmetry,
+    brs,
+    brs_boosted,
+    brs_factors,
+    conditioning,
+    penalty,
+    per_dim,
+    powers,
+    rotate,
+    tasy,
+    tosz,
+)
 
 #: The constants that are matrices M, stored transposed for :func:`~problems.bbob.transforms.rotate`.
 MATRICES = ("A", "M", "Q", "R")

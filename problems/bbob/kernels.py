@@ -20,6 +20,13 @@ point-by-point C. What is here makes the batch fast and keeps it exact:
   distances and the Katsuura and Weierstrass inner sums add their terms one by one in index order,
   as COCO's C loops do, so a point gives the same bits alone or in any batch (BLAS does not promise
   that), and the rotated coordinates are COCO's own to the last bit.
+- **Whole functions in one call.** On the numba path most functions run as one compiled kernel
+  (:data:`WHOLE`): a block of one run's points at a time through the same steps as the function's
+  core, in scratch that stays in cache, every sum in the core's order (``ndarray.sum``'s pairwise
+  order where the core sums with NumPy). The cores are their twins, and compute the points a kernel
+  leaves to them (outside its fast ranges). Long chains of dependent operations run slower in one
+  loop than split into passes, so T_osz, T_asy and the powers are passes over a block; T_asy works
+  on its positive entries only, gathered.
 
 :data:`NUMBA` and :data:`NUMPY` hold the kernels of each path; :func:`active` is the one the
 functions use (NUMBA; :func:`using` switches, for the tests).
@@ -833,13 +840,11 @@ def _compiled_gallagher(t, centres, scales, log_heights, heights, fac):
 # ---------------------------------------------------------------------------------------------
 # Whole-function kernels (the numba path of most functions, :data:`WHOLE`)
 #
-# The cores of :mod:`problems.bbob.functions` run step by step: a rotation, then T_osz, then a sum,
-# each a pass over the whole batch with its own temporaries and its own call. These kernels compute
-# a function for a block of points at a time (one run's points, at most :data:`BLOCK_FLOATS`
-# floats), in scratch that stays in cache, with the steps above inlined: the same IEEE operations
-# in the same order as the core, so the same bits (``tests/test_bbob.py`` checks each against its
-# core on the NumPy path). Sums that the cores leave to ``ndarray.sum`` are added as NumPy adds
-# them (:func:`_nb_numpy_sum`), so the kernels serve D <= :data:`WHOLE_MAX_DIM`.
+# A kernel computes its function for a block of points at a time (one run's points, at most
+# :data:`BLOCK_FLOATS` floats) with the steps above: the same IEEE operations in the same order as
+# the function's core in :mod:`problems.bbob.functions`, so the same bits (``tests/test_bbob.py``
+# checks each against its core on the NumPy path). Sums the cores leave to ``ndarray.sum`` are added
+# as NumPy adds them (:func:`_nb_numpy_sum`), so the kernels serve D <= :data:`WHOLE_MAX_DIM`.
 #
 # Only the fast arithmetic is here. A kernel marks in ``outside`` (R, P) the points of each block in
 # which an entry left one of its fast ranges; :func:`problems.bbob.functions.delta` recomputes them,
@@ -847,8 +852,10 @@ def _compiled_gallagher(t, centres, scales, log_heights, heights, fac):
 # them. A point's value does not depend on the points beside it, so neither the blocks nor the
 # recomputation change a bit. Every kernel takes the points ``x`` (R, P, D) and the run constants of
 # its core (leading axis R; a matrix M as ``mt`` = M transposed, (R, D, D)), and writes ``out`` and
-# ``outside`` (R, P). They live in this module because numba's cache checks only the source file of
-# a compiled function: kernels inlining steps of another file could be served stale.
+# ``outside`` (R, P). The steps a kernel calls are compiled once and shared; arrays passed to them
+# never alias (an output that may overlap an input costs LLVM its vector loop). The kernels live in
+# this module because numba's cache checks only the source file of a compiled function: a kernel
+# built from steps of another file could be served stale.
 # ---------------------------------------------------------------------------------------------
 
 #: Floats per block of points (at least one point): each scratch array of a block is 8 KB.
@@ -882,6 +889,18 @@ def _shift(x, r, first, count, shift, z):
     for p in range(count):
         for i in range(x.shape[2]):
             z[p, i] = x[r, first + p, i] - shift[r, i]
+
+
+@_inline
+def _maximum(a, b):
+    """np.maximum of two floats, NaN if either is (Python's max, as numba compiles it, drops a NaN second)."""
+    return a if a >= b or math.isnan(a) else b
+
+
+@_inline
+def _minimum(a, b):
+    """np.minimum of two floats, NaN if either is."""
+    return a if a <= b or math.isnan(a) else b
 
 
 @_inline
@@ -1035,7 +1054,7 @@ def _whole_step_ellipsoid(x, at, shift, qt, w, out, outside):
                     rounded[p, i] = _nb_round_step(zhat[p, i])
             _nb_affine(qt[r], rounded, 0, n, zero, zero, z)
             for p in range(n):
-                out[r, first + p] = 0.1 * max(abs(zhat[p, 0]) * 1.0e-4, _nb_weighted_squares(flat, p * dim, w, dim))
+                out[r, first + p] = 0.1 * _maximum(abs(zhat[p, 0]) * 1.0e-4, _nb_weighted_squares(flat, p * dim, w, dim))
             _add_penalty(x, r, first, n, 1.0, out)
             _mark(outside, r, first, n, 0)
 
@@ -1227,7 +1246,7 @@ def _whole_schwefel(x, sign, two_abs, scale, out, outside):
                     zhat = y if i == 0 else y + 0.25 * (previous - two_abs[r, i - 1])
                     previous = y
                     v = 100.0 * (scale[i] * (zhat - two_abs[r, i]) - -two_abs[r, i])
-                    e = max(abs(v) - 500.0, 0.0)
+                    e = _maximum(abs(v) - 500.0, 0.0)
                     z[p * dim + i], excess[p * dim + i], roots[p * dim + i] = v, e * e, math.sqrt(abs(v))
             bad = _nb_sin_block(roots, n * dim, 1.0, terms)
             for k in range(n * dim):
@@ -1283,14 +1302,22 @@ def _whole_lunacek(x, sign, at, qt, mu0, mu1, s, out, outside):
                     xhat = 2.0 * x[r, first + p, i] * sign[r, i]
                     near[i] = (xhat - mu0) * (xhat - mu0)
                     far[i] = (xhat - mu1) * (xhat - mu1)
-                low = min(_nb_numpy_sum(near, 0, dim), dim + s * _nb_numpy_sum(far, 0, dim))
+                low = _minimum(_nb_numpy_sum(near, 0, dim), dim + s * _nb_numpy_sum(far, 0, dim))
                 out[r, first + p] = low + 10.0 * (dim - _nb_numpy_sum(cosines, p * dim, dim))
             _add_penalty(x, r, first, n, 1e4, out)
             _mark(outside, r, first, n, bad)
 
 
 #: The whole-function kernels by name (:data:`problems.bbob.functions.WHOLE` binds them to functions).
-WHOLE = SimpleNamespace(ellipsoidal=_whole_ellipsoidal, rastrigin_separable=_whole_rastrigin_separable, bueche_rastrigin=_whole_bueche_rastrigin, linear_slope=_whole_linear_slope, attractive_sector=_whole_attractive_sector, step_ellipsoid=_whole_step_ellipsoid, rosenbrock_rotated=_whole_rosenbrock_rotated, bent_cigar=_whole_bent_cigar, sharp_ridge=_whole_sharp_ridge, different_powers=_whole_different_powers, rastrigin_rotated=_whole_rastrigin_rotated, weierstrass=_whole_weierstrass, schaffers=_whole_schaffers, griewank_rosenbrock=_whole_griewank_rosenbrock, schwefel=_whole_schwefel, gallagher=_whole_gallagher, lunacek=_whole_lunacek)
+WHOLE = SimpleNamespace(
+    ellipsoidal=_whole_ellipsoidal, rastrigin_separable=_whole_rastrigin_separable,
+    bueche_rastrigin=_whole_bueche_rastrigin, linear_slope=_whole_linear_slope,
+    attractive_sector=_whole_attractive_sector, step_ellipsoid=_whole_step_ellipsoid,
+    rosenbrock_rotated=_whole_rosenbrock_rotated, bent_cigar=_whole_bent_cigar, sharp_ridge=_whole_sharp_ridge,
+    different_powers=_whole_different_powers, rastrigin_rotated=_whole_rastrigin_rotated,
+    weierstrass=_whole_weierstrass, schaffers=_whole_schaffers, griewank_rosenbrock=_whole_griewank_rosenbrock,
+    schwefel=_whole_schwefel, gallagher=_whole_gallagher, lunacek=_whole_lunacek,
+)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -1380,7 +1407,8 @@ def _array_gallagher(t, centres, scales, log_heights, heights, fac):
 
 def _path(name, whole, sin, cos, tosz, tosz_libm, tasy, power, round_step, penalty, sector, weighted_squares, rosenbrock,
           weierstrass, katsuura, rotate, gallagher):
-    """A path's kernels behind one interface: float64 arrays in, fresh arrays out."""
+    """A path's kernels behind one interface: float64 arrays in, fresh arrays out. ``whole``: whether the functions
+    run their whole-function kernels (:data:`WHOLE`) on this path."""
 
     def sin_(x):
         """sin elementwise."""
