@@ -15,9 +15,9 @@ before; the difference is rounding.
 
 The heavy steps run in :mod:`problems.bbob.kernels` (rotations, T_osz, T_asy, the trigonometric and
 power terms, sums of squares, penalties, Gallagher's peaks); the rest is NumPy on whole blocks. On
-the numba path most functions run as one compiled kernel instead (:data:`WHOLE`,
-:mod:`problems.bbob.kernels`), which gives its core's bits; the cores are then its reference (the
-NumPy path) and its fallback (points outside the kernel's fast ranges).
+the numba path all functions but f1, f8 and f23 (fast enough as they are) run as one compiled
+kernel each instead (:data:`WHOLE`), with the core's bits; the core is then the kernel's reference
+(on the NumPy path) and computes the points the kernel leaves (outside its fast ranges).
 """
 
 from __future__ import annotations
@@ -135,12 +135,6 @@ def rosenbrock(x, p):
 def rosenbrock_rotated(x, p):
     """f9, Rosenbrock of z = max(1, sqrt(D)/8) R x + 1/2 (f_rosenbrock.c, the 1/2 starting COCO's sum)."""
     return kernels.active().rosenbrock(rotate(p["M"], x, offset=np.full(p["M"].shape[::2], 0.5)))
-
-
-@per_dim
-def _halves(dim):
-    """f9's 1/2 added to each coordinate (its offset for one run)."""
-    return np.full(dim, 0.5)
 
 
 def ellipsoid(x, p):
@@ -349,7 +343,7 @@ WHOLE = {
     5: lambda x, p: _run(_W.linear_slope, x, p["xopt"], _slopes(p["xopt"], _dim(x))),
     6: _whole_sector,
     7: lambda x, p: _run(_W.step_ellipsoid, x, p["A"], p["shift"], p["Q"], powers(100.0, _dim(x))),
-    9: lambda x, p: _run(_W.rosenbrock_rotated, x, p["M"], _halves(_dim(x))),
+    9: lambda x, p: _run(_W.rosenbrock_rotated, x, p["M"]),
     10: lambda x, p: _run(_W.ellipsoidal, x, p["R"], p["shift"], powers(1e6, _dim(x))),
     11: lambda x, p: _run(_W.ellipsoidal, x, p["R"], p["shift"], _weights(1.0e6, 1.0, _dim(x))),
     12: lambda x, p: _run(_W.bent_cigar, x, p["R"], p["shift"], asymmetry(0.5, _dim(x)), _weights(1.0, 1.0e6, _dim(x))),

@@ -292,9 +292,10 @@ def _composites(ops, m):
     def weierstrass_fast(z):
         return abs(TWO_PI * (z + 0.5) * WEIERSTRASS_B[11]) < TRIG_RANGE
 
-    return SimpleNamespace(tosz=tosz, tosz_arguments=tosz_arguments, tosz_finish=tosz_finish, tosz_fast=tosz_fast, tasy=tasy, tasy_power=tasy_power, tasy_fast=tasy_fast, power=power,
-                           power_fast=power_fast, trig_fast=trig_fast, round_step=round_step,
-                           weierstrass_term=weierstrass_term, weierstrass_fast=weierstrass_fast)
+    return SimpleNamespace(tosz=tosz, tosz_arguments=tosz_arguments, tosz_finish=tosz_finish, tosz_fast=tosz_fast,
+                           tasy=tasy, tasy_power=tasy_power, tasy_fast=tasy_fast, power=power, power_fast=power_fast,
+                           trig_fast=trig_fast, round_step=round_step, weierstrass_term=weierstrass_term,
+                           weierstrass_fast=weierstrass_fast)
 
 
 NUMPY_MATH = _math(NUMPY_OPS)
@@ -572,7 +573,8 @@ def _nb_rosenbrock(z, lo, n):
 
 @_inline
 def _nb_sector(z, lo, xopt, n):
-    """sum_i (s_i z_i) z_i of a row, s_i = 100^2 where x_opt,i z_i > 0 and 1 elsewhere, in order (f_attractive_sector.c)."""
+    """sum_i (s_i z_i) z_i of a row, s_i = 100^2 where x_opt,i z_i > 0 and 1 elsewhere, in order
+    (f_attractive_sector.c)."""
     s = 0.0
     for i in range(n):
         v = z[lo + i]
@@ -1054,22 +1056,23 @@ def _whole_step_ellipsoid(x, at, shift, qt, w, out, outside):
                     rounded[p, i] = _nb_round_step(zhat[p, i])
             _nb_affine(qt[r], rounded, 0, n, zero, zero, z)
             for p in range(n):
-                out[r, first + p] = 0.1 * _maximum(abs(zhat[p, 0]) * 1.0e-4, _nb_weighted_squares(flat, p * dim, w, dim))
+                squares = _nb_weighted_squares(flat, p * dim, w, dim)
+                out[r, first + p] = 0.1 * _maximum(abs(zhat[p, 0]) * 1.0e-4, squares)
             _add_penalty(x, r, first, n, 1.0, out)
             _mark(outside, r, first, n, 0)
 
 
 @_jit
-def _whole_rosenbrock_rotated(x, mt, offset, out, outside):
-    """f9: Rosenbrock of z = max(1, sqrt(D)/8) R x + 1/2, ``mt`` the scaled R transposed, ``offset`` the 1/2s
+def _whole_rosenbrock_rotated(x, mt, out, outside):
+    """f9: Rosenbrock of z = max(1, sqrt(D)/8) R x + 1/2, ``mt`` the scaled R transposed, the 1/2 starting each sum
     (f_rosenbrock.c)."""
     count, dim = _block(x)
     z = np.empty((count, dim))
-    flat, zero = z.reshape(count * dim), np.zeros(dim)
+    flat, zero, half = z.reshape(count * dim), np.zeros(dim), np.full(dim, 0.5)
     for r in range(x.shape[0]):
         for first in range(0, x.shape[1], count):
             n = min(count, x.shape[1] - first)
-            _nb_affine(mt[r], x[r], first, n, zero, offset, z)
+            _nb_affine(mt[r], x[r], first, n, zero, half, z)
             for p in range(n):
                 out[r, first + p] = _nb_rosenbrock(flat, p * dim, dim)
             _mark(outside, r, first, n, 0)
@@ -1178,7 +1181,8 @@ def _whole_schaffers(x, rt, shift, c, mt, out, outside):
     count, dim = _block(x)
     pairs = dim - 1
     y, z = np.empty((count, dim)), np.empty((count, dim))
-    t, terms, sines, tenths = np.empty(count * pairs), np.empty(count * pairs), np.empty(count * pairs), np.full(count * pairs, 0.1)
+    t, terms, sines = np.empty(count * pairs), np.empty(count * pairs), np.empty(count * pairs)
+    tenths = np.full(count * pairs, 0.1)
     zero = np.zeros(dim)
     c, index, scratch = _tile(c, count), np.empty(count * dim, np.int64), np.empty((3, count * dim))
     for r in range(x.shape[0]):
@@ -1232,8 +1236,9 @@ def _whole_griewank_rosenbrock(x, mt, out, outside):
 @_jit
 def _whole_schwefel(x, sign, two_abs, scale, out, outside):
     """f20: -1/(100 D) sum_i z_i sin(sqrt|z_i|) + 4.189828872724339 + 100 f_pen(z / 100),
-    z = 100 (Lambda^10 (z_hat - 2|x_opt|) + 2|x_opt|), z_hat_1 = x_hat_1, z_hat_i = x_hat_i + 0.25 (x_hat_{i-1} - 2|x_opt,i-1|),
-    x_hat = 2 sign(x_opt) x, ``scale`` Lambda^10's diagonal, the sums as ``ndarray.sum`` (f_schwefel.c)."""
+    z = 100 (Lambda^10 (z_hat - 2|x_opt|) + 2|x_opt|), z_hat_1 = x_hat_1,
+    z_hat_i = x_hat_i + 0.25 (x_hat_{i-1} - 2|x_opt,i-1|), x_hat = 2 sign(x_opt) x, ``scale`` Lambda^10's diagonal,
+    the sums as ``ndarray.sum`` (f_schwefel.c)."""
     count, dim = _block(x)
     z, excess, roots, terms = np.empty(count * dim), np.empty(count * dim), np.empty(count * dim), np.empty(count * dim)
     for r in range(x.shape[0]):
@@ -1286,23 +1291,22 @@ def _whole_lunacek(x, sign, at, qt, mu0, mu1, s, out, outside):
     ``ndarray.sum`` (f_lunacek_bi_rastrigin.c)."""
     count, dim = _block(x)
     y, v, z = np.empty((count, dim)), np.empty((count, dim)), np.empty((count, dim))
-    near, far, cosines = np.empty(dim), np.empty(dim), np.empty(count * dim)
+    near, far, cosines = np.empty(count * dim), np.empty(count * dim), np.empty(count * dim)
     zero = np.zeros(dim)
     for r in range(x.shape[0]):
         for first in range(0, x.shape[1], count):
             n = min(count, x.shape[1] - first)
             for p in range(n):
                 for i in range(dim):
-                    y[p, i] = 2.0 * x[r, first + p, i] * sign[r, i] - mu0
+                    xhat = 2.0 * x[r, first + p, i] * sign[r, i]
+                    y[p, i] = xhat - mu0
+                    near[p * dim + i] = (xhat - mu0) * (xhat - mu0)
+                    far[p * dim + i] = (xhat - mu1) * (xhat - mu1)
             _nb_affine(at[r], y, 0, n, zero, zero, v)
             _nb_affine(qt[r], v, 0, n, zero, zero, z)
             bad = _nb_cos_block(z.reshape(count * dim), n * dim, TWO_PI, cosines)
             for p in range(n):
-                for i in range(dim):
-                    xhat = 2.0 * x[r, first + p, i] * sign[r, i]
-                    near[i] = (xhat - mu0) * (xhat - mu0)
-                    far[i] = (xhat - mu1) * (xhat - mu1)
-                low = _minimum(_nb_numpy_sum(near, 0, dim), dim + s * _nb_numpy_sum(far, 0, dim))
+                low = _minimum(_nb_numpy_sum(near, p * dim, dim), dim + s * _nb_numpy_sum(far, p * dim, dim))
                 out[r, first + p] = low + 10.0 * (dim - _nb_numpy_sum(cosines, p * dim, dim))
             _add_penalty(x, r, first, n, 1e4, out)
             _mark(outside, r, first, n, bad)
@@ -1405,8 +1409,8 @@ def _array_gallagher(t, centres, scales, log_heights, heights, fac):
 # ---------------------------------------------------------------------------------------------
 
 
-def _path(name, whole, sin, cos, tosz, tosz_libm, tasy, power, round_step, penalty, sector, weighted_squares, rosenbrock,
-          weierstrass, katsuura, rotate, gallagher):
+def _path(name, whole, sin, cos, tosz, tosz_libm, tasy, power, round_step, penalty, sector, weighted_squares,
+          rosenbrock, weierstrass, katsuura, rotate, gallagher):
     """A path's kernels behind one interface: float64 arrays in, fresh arrays out. ``whole``: whether the functions
     run their whole-function kernels (:data:`WHOLE`) on this path."""
 
@@ -1471,10 +1475,10 @@ def _path(name, whole, sin, cos, tosz, tosz_libm, tasy, power, round_step, penal
         """The highest Gallagher peak at each rotated point t (R, P, D) (f_gallagher.c)."""
         return gallagher(_fresh(t), centres, scales, log_heights, heights, fac)
 
-    return SimpleNamespace(name=name, whole=whole, sin=sin_, cos=cos_, tosz=tosz_, tosz_libm=tosz_libm_, tasy=tasy_, power=power_,
-                           round_step=round_step_, penalty=penalty_, sector=sector_,
-                           weighted_squares=weighted_squares_, rosenbrock=rosenbrock_,
-                           weierstrass=weierstrass_, katsuura=katsuura_, rotate=rotate_, gallagher=gallagher_)
+    return SimpleNamespace(name=name, whole=whole, sin=sin_, cos=cos_, tosz=tosz_, tosz_libm=tosz_libm_, tasy=tasy_,
+                           power=power_, round_step=round_step_, penalty=penalty_, sector=sector_,
+                           weighted_squares=weighted_squares_, rosenbrock=rosenbrock_, weierstrass=weierstrass_,
+                           katsuura=katsuura_, rotate=rotate_, gallagher=gallagher_)
 
 
 _np = NUMPY_COMPOSITES
