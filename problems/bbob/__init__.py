@@ -18,10 +18,10 @@ Two kinds of problem, on COCO's region of interest [-5, 5]^D:
   f_opt term, so ``optimum = 0`` and differences below 1e-13 |f_opt| are not rounded away.
 
 Both come from one core per function (:mod:`problems.bbob.functions`); the raw value is core + f_opt.
-A point gives the same bits alone or in any batch (:mod:`problems.bbob.kernels`). Compiled, most
-functions run as one kernel each, with their core's bits, about 10 times as fast as cocoex point by
-point (``tests/benchmarks/test_speed_bbob.py``). Where the arithmetic
-overflows (far outside the box), the value is +inf, as COCO's; NaN only for NaN input.
+A point gives the same bits alone or in any batch (:mod:`problems.bbob.kernels`); compiled, most
+functions run as one kernel each, with their core's bits (against cocoex point by point:
+``tests/benchmarks/test_speed_bbob.py``). Where the arithmetic overflows (far outside the box), the
+value is +inf, as COCO's; NaN only for NaN input.
 
 Registered at import: the families ``bbob_f001`` ... ``bbob_f024`` (default dim 10), the suite
 ``bbob`` of all 24, and the pattern of COCO's problem ids (``bbob_f010_i03_d20``).

@@ -88,9 +88,7 @@ def tasy(x, beta: float):
 def brs(x):
     """Bueche-Rastrigin's scaling: 10^((i-1)/(2(D-1))), times 10 on odd coordinates (1-based) where x_i > 0
     (RR-6829 f4, s_i; transform_vars_brs.c)."""
-    factor = brs_factors(x.shape[-1])
-    boost = (x > 0.0) & (np.arange(x.shape[-1]) % 2 == 0)
-    return np.where(boost, factor * 10.0, factor) * x
+    return np.where(x > 0.0, brs_boosted(x.shape[-1]), brs_factors(x.shape[-1])) * x
 
 
 def penalty(x):
