@@ -233,10 +233,10 @@ def _build(data: dict, text: str, origin: str) -> Experiment:
             continue
         spec.build()  # validates the parameters now, not in a worker
         algorithms.append(spec)
-    problem_specs = []
+    problem_specs, built = [], []  # each problem built once: validates it now, not in a worker
     for item in _as_list(data["problems"], "problems"):
         for spec in _problems(item):
-            spec.build()
+            built.append(spec.build())
             problem_specs.append(spec)
     labels = [p.label for p in problem_specs]
     if len(set(labels)) != len(labels):
@@ -258,11 +258,11 @@ def _build(data: dict, text: str, origin: str) -> Experiment:
         targets=targets,
         stop_at_target=budget.get("stop_at_target", False),
     )
-    unknown_optimum = [p.label for p in exp.problems if exp.stop_at_target and p.build().optimum is None]
+    unknown_optimum = [s.label for s, p in zip(problem_specs, built) if exp.stop_at_target and p.optimum is None]
     if unknown_optimum:
         raise ExperimentError(f"{origin}: stop_at_target needs a known optimum; {', '.join(unknown_optimum)} has none")
     if exp.algorithms:  # validates the budget
-        for dim in sorted({p.build().dim for p in exp.problems}):
+        for dim in sorted({p.dim for p in built}):
             schedule(exp.algorithms[0].build(), exp.pop_size, exp.iterations, exp.max_evals_for(dim))
     labels = [a.label for a in exp.algorithms + exp.missing]
     if len(set(labels)) != len(labels):
