@@ -348,7 +348,7 @@ def cmd_run(args) -> int:
         exp = exp.with_seeds(experiments.shard(exp.seeds, i, n))
     if args.scheduler and args.dask_local:
         raise ValueError("give either --scheduler or --dask-local, not both")
-    executor = executors.choose(args.workers, len(exp.algorithms) * len(exp.problems) * len(exp.seeds),
+    executor = executors.choose(args.workers, len(exp.problems) * sum(len(exp.seeds_for(a)) for a in exp.algorithms),
                                 scheduler=args.scheduler, dask_local=args.dask_local)
     with _open_store(args.store) as store:
         if exp.missing:

@@ -11,6 +11,8 @@ import pandas as pd
 import pytest
 
 from harness.cli import main
+from harness.report import canonical
+from harness.run import experiment as experiments
 from harness.run.store import Store
 from tests.conftest import cli_env, run_cli, write_experiment
 
@@ -143,6 +145,8 @@ BAD_TOML = {
                           "has no parameter 'bb'"),
     "bad budget": ('name="x"\nproblems=["f1"]\n[budget]\niterations=-5\n[[algorithms]]\nname="DBO"\n',
                    "iterations must be a positive integer"),
+    "algorithm seeds outside": ('name="x"\nseeds={start=0, count=5}\nproblems=["f1"]\n[budget]\niterations=5\n'
+                                '[[algorithms]]\nname="DBO"\nseeds=[3, 7]\n', "names seeds [7] that are not among"),
     "bad bounds": ('name="x"\nproblems=[{name="f1", dim=3, lower=5, upper=-5}]\n[budget]\niterations=5\n'
                    '[[algorithms]]\nname="DBO"\n', "not below upper"),
 }
@@ -162,6 +166,29 @@ def test_bad_experiment_files_give_one_line_errors_and_exit_2(tmp_path, case):
     assert len(proc.stderr.strip().splitlines()) == 1 and proc.stderr.startswith("beetlebench: error:")
     pd.testing.assert_frame_equal(before.drop(columns=["best_x", "trace", "trace_evals"]),
                                   stored(store).drop(columns=["best_x", "trace", "trace_evals"]))
+
+
+def test_an_algorithm_restricted_to_some_seeds_runs_those_under_the_keys_of_a_full_run(tmp_path, capsys):
+    full = write_experiment(tmp_path / "full.toml", ["DBO", "GWO"], ["f1"], seeds=range(6), iterations=4, name="x")
+    part = tmp_path / "part.toml"
+    part.write_text(full.read_text().replace('name = "GWO"\n', 'name = "GWO"\nseeds = { start = 1, count = 2 }\n'))
+    exp = experiments.load(str(part))
+    assert exp.seeds_for(exp.algorithms[0]) == tuple(range(6)) and exp.seeds_for(exp.algorithms[1]) == (1, 2)
+    assert exp.with_seeds([0, 2, 4]).seeds_for(exp.algorithms[1]) == (2,)  # a shard keeps the restriction
+    store = tmp_path / "s.sqlite"
+    assert main(["run", str(part), "--store", str(store), "--workers", "1", "--no-progress"]) == 0
+    assert "8 runs: 8 ok" in capsys.readouterr().out
+    restricted = stored(store)
+    assert main(["run", str(full), "--store", str(store), "--workers", "1", "--no-progress"]) == 0
+    assert "12 runs: 4 ok, 0 failed, 8 already stored" in capsys.readouterr().out  # same keys: nothing rerun
+    assert set(restricted.index) < set(stored(store).index)
+    with Store(store) as opened:
+        data = canonical.from_store(exp, opened)
+    assert data.runs.groupby("algorithm")["seed"].apply(sorted).to_dict() == {"DBO": list(range(6)), "GWO": [1, 2]}
+    assert [a.get("seeds") for a in data.meta["algorithms"]] == [None, [1, 2]]
+    out = tmp_path / "report"
+    assert main(["report", str(part), "--store", str(store), "--out", str(out)]) == 0
+    assert "GWO on 2 seeds (1..2)" in (out / "index.md").read_text()  # the report says who ran fewer seeds
 
 
 def test_other_bad_inputs_exit_2_with_one_line(tmp_path):

@@ -123,7 +123,7 @@ def collect(exp: Experiment, store, *, traces: bool = False) -> pd.DataFrame:
     index = []
     for alg in exp.algorithms:
         for prob in exp.problems:
-            for seed in exp.seeds:
+            for seed in exp.seeds_for(alg):
                 index.append((run_key(run_spec(alg, prob, exp, seed)), alg.label, prob.label))
     labels = pd.DataFrame(index, columns=["key", "algorithm", "function"])
     runs = store.runs(labels["key"], traces=traces)
@@ -163,7 +163,7 @@ def from_store(exp: Experiment, store) -> Dataset:
             "iterations": exp.iterations, "max_evals": exp.max_evals, "reference": exp.reference, "source": exp.source,
             **({"evals_per_dim": exp.evals_per_dim} if exp.evals_per_dim is not None else {}),
         },
-        "algorithms": [_algorithm_meta(a) for a in exp.algorithms],
+        "algorithms": [_algorithm_meta(a, exp) for a in exp.algorithms],
         "missing": [a.label for a in exp.missing],
         "problems": list(problems.values()),
         "versions": sorted({v for v in stored["versions"].dropna()}),
@@ -179,10 +179,11 @@ def machine() -> dict:
     return {"platform": platform.platform(), "cpu": cpu_model(), "cpus": os.cpu_count()}
 
 
-def _algorithm_meta(spec) -> dict:
+def _algorithm_meta(spec, exp) -> dict:
     opt = spec.build()
+    own = {} if spec.seeds is None else {"seeds": list(exp.seeds_for(spec))}  # fewer seeds than the experiment
     return {"label": spec.label, "name": spec.name, "implementation": type(opt).implementation,
-            "version": type(opt).version, "params": opt.params()}
+            "version": type(opt).version, "params": opt.params(), **own}
 
 
 def _problem_meta(spec) -> dict:

@@ -52,7 +52,10 @@ def _setup(ds: Dataset) -> str:
     budget = "; ".join(f"{k.replace('_', ' ')} {v:,}" for k, v in (("iterations", e["iterations"]), ("max_evals", e["max_evals"]),
                                                                     ("evaluations per dimension", e.get("evals_per_dim"))) if v)
     ok = len(ds.ok())
-    return (f"Seeds: {len(e['seeds'])} ({tables.seed_range(e['seeds'])}); population {e['pop_size']}; {budget}. "
+    fewer = [f"{a['label']} on {len(a['seeds'])} seeds ({tables.seed_range(a['seeds'])})"
+             for a in ds.meta["algorithms"] if "seeds" in a]
+    fewer = f" Fewer seeds (each run costs more): {'; '.join(fewer)}." if fewer else ""
+    return (f"Seeds: {len(e['seeds'])} ({tables.seed_range(e['seeds'])}); population {e['pop_size']}; {budget}.{fewer} "
             f"{ok:,} runs finished, {len(ds.runs) - ok:,} failed. Statistics are over the seeds, of the best value "
             f"each run found.")
 

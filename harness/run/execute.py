@@ -77,7 +77,7 @@ def plan(exp: Experiment, done: set[str] | None = None, batch_size: int = 50) ->
             problem = prob.build()
             max_evals, stop_at = exp.max_evals_for(problem.dim), exp.stop_at(problem)
             todo = []
-            for seed in exp.seeds:
+            for seed in exp.seeds_for(alg):
                 spec = run_spec(alg, prob, exp, seed)
                 key = run_key(spec)
                 if key in done:
@@ -93,7 +93,7 @@ def plan(exp: Experiment, done: set[str] | None = None, batch_size: int = 50) ->
 
 def all_keys(exp: Experiment) -> list[str]:
     """Every run key of ``exp`` (registered algorithms only)."""
-    return [run_key(run_spec(a, p, exp, s)) for a in exp.algorithms for p in exp.problems for s in exp.seeds]
+    return [run_key(run_spec(a, p, exp, s)) for a in exp.algorithms for p in exp.problems for s in exp.seeds_for(a)]
 
 
 @functools.lru_cache(maxsize=4)

@@ -62,6 +62,7 @@ class AlgorithmSpec:
     label: str
     name: str
     params: dict
+    seeds: tuple[int, ...] | None = None  # runs only these of the experiment's seeds (None: all of them)
 
     def build(self):
         return optimizers.get(self.name, **self.params)
@@ -108,7 +109,16 @@ class Experiment:
     stop_at_target: bool = False  # stop a run once it reaches f* + FINAL_TARGET
 
     def with_seeds(self, seeds) -> "Experiment":
+        """The experiment on other seeds (``--seeds``, a shard); an algorithm restricted to some seeds
+        keeps only those of them that are among the new ones."""
         return dataclasses.replace(self, seeds=check_seeds(seeds))
+
+    def seeds_for(self, algorithm: AlgorithmSpec) -> tuple[int, ...]:
+        """The seeds ``algorithm`` runs: the experiment's, or those of them its entry restricts it to."""
+        if algorithm.seeds is None:
+            return self.seeds
+        own = set(algorithm.seeds)
+        return tuple(s for s in self.seeds if s in own)
 
     def stop_at(self, problem) -> float | None:
         """Where a run on ``problem`` stops, when the experiment asks runs to stop at the final target."""
@@ -267,6 +277,11 @@ def _build(data: dict, text: str, origin: str) -> Experiment:
     labels = [a.label for a in exp.algorithms + exp.missing]
     if len(set(labels)) != len(labels):
         raise ExperimentError(f"{origin}: algorithm labels must be unique, got {labels}")
+    for alg in exp.algorithms + exp.missing:
+        outside = sorted(set(alg.seeds or ()) - set(exp.seeds))
+        if outside:
+            raise ExperimentError(f"{origin}: algorithm {alg.label!r} names seeds {outside[:5]} that are not among "
+                                  "the experiment's seeds; an algorithm's seeds choose some of the experiment's")
     return exp
 
 
@@ -279,9 +294,11 @@ def _as_list(value, key):
 def _algorithm(item) -> AlgorithmSpec:
     if isinstance(item, str):
         item = {"name": item}
-    if not isinstance(item, dict) or "name" not in item or not set(item) <= {"name", "label", "params"}:
-        raise ExperimentError(f"an algorithm entry takes name, label and params, got {item!r}")
-    return AlgorithmSpec(label=str(item.get("label", item["name"])), name=str(item["name"]), params=dict(item.get("params", {})))
+    if not isinstance(item, dict) or "name" not in item or not set(item) <= {"name", "label", "params", "seeds"}:
+        raise ExperimentError(f"an algorithm entry takes name, label, params and seeds, got {item!r}")
+    seeds = check_seeds(seeds_from_toml(item["seeds"])) if "seeds" in item else None
+    return AlgorithmSpec(label=str(item.get("label", item["name"])), name=str(item["name"]),
+                         params=dict(item.get("params", {})), seeds=seeds)
 
 
 def _problems(item) -> list[ProblemSpec]:
