@@ -21,7 +21,7 @@ from pathlib import Path
 import optimizers
 import problems
 from harness import bench, report
-from harness.report import canonical, coco, export, iohprofiler
+from harness.report import canonical, coco, export, iohprofiler, leaderboard, render
 from harness.run import execute, executors, numerics
 from harness.run import experiment as experiments
 from harness.run.numerics import NumericsError
@@ -130,6 +130,13 @@ def _parser() -> argparse.ArgumentParser:
     _store_option(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(command=cmd_reproduce)
+
+    p = sub.add_parser("leaderboard", help="reports/index.md and index.html: the leaderboard of every committed "
+                                           "experiment, from its canonical data (nothing is run)")
+    p.add_argument("--results", type=Path, default=canonical.DEFAULT_ROOT,
+                   help=f"folder of the canonical data (default {canonical.DEFAULT_ROOT})")
+    p.add_argument("--out", type=Path, default=Path("reports"), help="folder of index.md and index.html (default reports)")
+    p.set_defaults(command=cmd_leaderboard)
 
     p = sub.add_parser("merge", help="combine stores (e.g. from --shard runs) into --store")
     p.add_argument("sources", nargs="+", type=Path, metavar="STORE")
@@ -447,6 +454,13 @@ def cmd_reproduce(args) -> int:
         status = max(status, main(["run", name, *common, *(["--no-progress"] if args.no_progress else [])]))
         status = max(status, main(["report", name, "--store", str(args.store)]))
     return status
+
+
+def cmd_leaderboard(args) -> int:
+    boards = leaderboard.build(args.results)
+    written = render.write(leaderboard.document(boards), args.out)
+    print(f"leaderboard of {len(boards)} experiments: {', '.join(map(str, written))}")
+    return 0
 
 
 def cmd_merge(args) -> int:

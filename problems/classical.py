@@ -52,6 +52,15 @@ from .base import Function, frozen_array
 from .registry import register
 
 YAO = "Yao, Liu & Lin, IEEE TEVC 3(2), 1999"
+
+#: The paper's three classes of its Table 1 (Sec. 4.1): f1-f4 single-peak, f5-f7 multi-peak, f8-f15
+#: fixed-dimension multi-peak. The leaderboard's function groups (a variant, e.g. ``f1-shifted``, is
+#: in the group of its base).
+TABLE1_GROUPS = {
+    **{f"f{i}": "unimodal f1-f4" for i in range(1, 5)},
+    **{f"f{i}": "multimodal f5-f7" for i in range(5, 8)},
+    **{f"f{i}": "fixed-dimension multimodal f8-f15" for i in range(8, 16)},
+}
 JAMIL_YANG = "Jamil & Yang, IJMMNO 4(2), 2013"
 
 

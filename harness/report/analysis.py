@@ -53,7 +53,7 @@ def analyse(dataset: Dataset, reference: str = DEFAULT_REFERENCE) -> Analysis:
     ok = dataset.ok()
     summary = tables.summarise(dataset.runs)
     algorithms = [a for a in dataset.algorithms if a in set(ok["algorithm"])]
-    means = summary["mean"].unstack("algorithm").reindex(index=dataset.functions, columns=algorithms).dropna(axis=0, how="any")
+    means = tables.mean_table(summary, dataset.functions, algorithms)
     friedman = stats.friedman(means) if means.shape[1] >= 3 and means.shape[0] >= 2 else None
     runtimes, erts, successes, counts, top, used = {}, {}, {}, {}, {}, {}
     for (alg, fn), group in ok.groupby(["algorithm", "function"], sort=False):

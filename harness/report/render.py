@@ -109,6 +109,17 @@ td{text-align:right}td.i{text-align:left}th{background:#f2f2f2}img{max-width:100
 figure{margin:1em 0}figcaption{font-size:13px;color:#555}pre{background:#f6f6f6;padding:1em;overflow-x:auto}"""
 
 
+LINK = re.compile(r"(?<!!)\[([^\]]+)\]\(([^)\s]+)\)")  # a Markdown link [text](href), not an image
+
+
+def _inline(text: str) -> str:
+    """Escaped text with its Markdown links as HTML links (a link to a page's ``.md`` goes to its ``.html``)."""
+    def link(m):
+        href = re.sub(r"index\.md$", "index.html", m.group(2))
+        return f'<a href="{href}">{m.group(1)}</a>'
+    return LINK.sub(link, html.escape(text))
+
+
 def to_html(report: Report) -> str:
     """The report as one HTML page (figures as PNG linking to their SVG)."""
     out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
@@ -118,13 +129,13 @@ def to_html(report: Report) -> str:
         if isinstance(block, Heading):
             out.append(f"<h{block.level}>{html.escape(block.text)}</h{block.level}>")
         elif isinstance(block, Text):
-            out.append(f"<p>{html.escape(block.text)}</p>")
+            out.append(f"<p>{_inline(block.text)}</p>")
         elif isinstance(block, Table):
             header, rows, levels = _cells(block.frame)
             out.append("<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header) + "</tr>")
             left = [i < levels or not _numeric(rows, i) for i in range(len(header))]
             for row in rows:
-                out.append("<tr>" + "".join(f'<td class="i">{html.escape(c)}</td>' if left[i] else f"<td>{html.escape(c)}</td>"
+                out.append("<tr>" + "".join(f'<td class="i">{_inline(c)}</td>' if left[i] else f"<td>{_inline(c)}</td>"
                                             for i, c in enumerate(row)) + "</tr>")
             out.append("</table>")
         elif isinstance(block, Figure):

@@ -63,6 +63,13 @@ def summarise(runs: pd.DataFrame) -> pd.DataFrame:
     return table.join(failed, how="outer").fillna({"failed": 0, "runs": 0})
 
 
+def mean_table(summary: pd.DataFrame, functions, algorithms) -> pd.DataFrame:
+    """Function x algorithm: the mean best value of :func:`summarise`, only the functions every
+    algorithm ran (what the Friedman test ranks)."""
+    means = summary["mean"].unstack("algorithm")
+    return means.reindex(index=functions, columns=algorithms).dropna(axis=0, how="any")
+
+
 def log_ratio(ours: float, paper: float) -> float:
     """log10(ours / paper) when both are non-zero with the same sign, else NaN."""
     if any(v is None or not np.isfinite(v) for v in (ours, paper)) or ours == 0 or paper == 0 or (ours > 0) != (paper > 0):

@@ -1,0 +1,180 @@
+"""The leaderboard of every committed experiment: ``reports/index.md`` and ``reports/index.html``.
+
+One page over the canonical data in ``results/`` (nothing is run): for each experiment, the Friedman
+mean ranks of its algorithms over its problems with Nemenyi's critical difference (Demšar 2006), the
+algorithms whose mean rank is within the critical difference of the first (not significantly worse
+than it at α = 0.05), and the best algorithm of each function group, by mean rank over that group's
+problems. What is ranked is what the experiment's own report ranks:
+
+- a benchmark experiment: each algorithm's mean best value per problem (a BBOB problem's value is
+  its precision Δf over instances); a block is a problem (a (function, dimension) pair for a suite);
+  the groups are BBOB's five (pooled over dimensions) or the paper's three classes of Table 1
+  (:data:`problems.classical.TABLE1_GROUPS`; a variant such as ``f1-shifted`` joins its base's);
+- a trajectory experiment: each controller's median over seeds of its mean receding-horizon
+  objective per scenario (the cost every controller minimises); a block is a scenario, and each
+  scenario is its own group.
+
+``beetlebench leaderboard`` writes it (:func:`document` rendered); :func:`build` is the same page as data (:class:`Board` per
+experiment), and the rebuilt page is the committed one byte for byte (``tests/test_leaderboard.py``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pandas as pd
+
+from harness.report import canonical, stats, tables
+from harness.report.render import Heading, Report, Table, Text
+from harness.trajectory import canonical as trajectory_canonical
+from problems.classical import TABLE1_GROUPS
+
+RESULTS = canonical.DEFAULT_ROOT
+ALL = "all problems"  # the group of a problem that belongs to none
+
+
+@dataclasses.dataclass(frozen=True)
+class Board:
+    """One experiment's leaderboard: a block x algorithm table of values to minimise and its Friedman test."""
+
+    name: str
+    description: str
+    kind: str  # "benchmark" or "trajectory"
+    measure: str  # what a cell of ``values`` is, in words
+    values: pd.DataFrame  # block x algorithm, complete rows only
+    groups: dict[str, list[str]]  # group -> its blocks, in the table's order
+    friedman: stats.Friedman | None  # None with fewer than 3 algorithms or 2 blocks
+
+    @property
+    def first(self) -> str:
+        """The algorithm with the lowest mean rank (ties: the experiment's order)."""
+        return self.friedman.mean_ranks.index[0] if self.friedman else self.values.mean().idxmin()
+
+
+def group_of(problem: dict) -> str:
+    """A problem's group on the leaderboard: its suite's (BBOB's five), else its Table 1 class."""
+    return problem.get("group") or TABLE1_GROUPS.get(problem.get("base") or problem["name"], ALL)
+
+
+def _groups(blocks, group) -> dict[str, list[str]]:
+    out: dict[str, list[str]] = {}
+    for block in blocks:
+        out.setdefault(group(block), []).append(block)
+    return out
+
+
+def _board(name, description, kind, measure, values, groups) -> Board:
+    values = values.dropna(axis=0, how="any")
+    groups = {g: [b for b in blocks if b in values.index] for g, blocks in groups.items()}
+    friedman = stats.friedman(values) if values.shape[1] >= 3 and values.shape[0] >= 2 else None
+    return Board(name, description, kind, measure, values, {g: b for g, b in groups.items() if b}, friedman)
+
+
+def benchmark_board(dataset: canonical.Dataset) -> Board:
+    """The leaderboard of a benchmark experiment's dataset."""
+    summary = tables.summarise(dataset.runs)
+    present = set(summary.index.get_level_values("algorithm")[summary["runs"] > 0])
+    means = tables.mean_table(summary, dataset.functions, [a for a in dataset.algorithms if a in present])
+    problems = dataset.problems
+    groups = _groups(means.index, lambda label: group_of(problems[label]))
+    return _board(dataset.name, dataset.meta["experiment"]["description"], "benchmark",
+                  "mean best value per problem", means, groups)
+
+
+def trajectory_board(dataset: trajectory_canonical.Dataset) -> Board:
+    """The leaderboard of a trajectory experiment's dataset."""
+    ok = dataset.ok()
+    cost = pd.DataFrame({"scenario": ok["scenario_label"], "controller": ok["label"],
+                         "objective": [s["objective_mean"] for s in ok["summary"]]})
+    table = cost.groupby(["scenario", "controller"], sort=False)["objective"].median().unstack("controller")
+    table = table.reindex(columns=list(dict.fromkeys(ok["label"])))
+    e = dataset.meta["experiment"]
+    return _board(e["name"], e.get("description", ""), "trajectory",
+                  "median over seeds of the mean receding-horizon objective per scenario", table,
+                  {scenario: [scenario] for scenario in table.index})
+
+
+def read(folder: Path) -> Board:
+    """The leaderboard of the canonical data in ``folder`` (either kind)."""
+    try:
+        return benchmark_board(canonical.read(folder))
+    except canonical.CanonicalError:
+        return trajectory_board(trajectory_canonical.read(folder))
+
+
+def build(results: Path = RESULTS) -> list[Board]:
+    """Every experiment with canonical data under ``results``, by name."""
+    folders = sorted(p for p in Path(results).iterdir() if (p / "meta.json").is_file())
+    if not folders:
+        raise canonical.CanonicalError(f"no canonical data under {results} (expected results/NAME/meta.json)")
+    return [read(folder) for folder in folders]
+
+
+# -- the page ------------------------------------------------------------------------------------------
+
+
+def ranking(board: Board) -> pd.DataFrame:
+    """Place, mean rank and whether each algorithm is within the critical difference of the first."""
+    f = board.friedman
+    if f is None:
+        return pd.DataFrame({"mean value": board.values.mean().map(lambda v: f"{v:.4g}")})
+    best = f.mean_ranks.iloc[0]
+    frame = pd.DataFrame({
+        "place": range(1, len(f.mean_ranks) + 1),
+        "algorithm": f.mean_ranks.index,
+        "mean rank": [f"{r:.2f}" for r in f.mean_ranks],
+        "within CD of the first": ["yes" if r - best <= f.critical_difference else "" for r in f.mean_ranks],
+    })
+    return frame.set_index("place")
+
+
+def best_per_group(board: Board) -> pd.DataFrame:
+    """Per group: its size, the algorithm(s) with the lowest mean rank over its blocks, and that rank."""
+    rows = []
+    for group, blocks in board.groups.items():
+        mean_ranks = stats.ranks(board.values.loc[blocks]).mean(axis=0)
+        low = mean_ranks.min()
+        rows.append({"group": group, "problems": len(blocks),
+                     "best": ", ".join(a for a in mean_ranks.index if mean_ranks[a] == low),
+                     "its mean rank": f"{low:.2f}"})
+    return pd.DataFrame(rows).set_index("group")
+
+
+def _summary(boards: list[Board]) -> pd.DataFrame:
+    rows = []
+    for b in boards:
+        f = b.friedman
+        rows.append({"experiment": f"[{b.name}]({b.name}/index.md)", "kind": b.kind,
+                     "algorithms": b.values.shape[1], "blocks": b.values.shape[0], "first": b.first,
+                     "its mean rank": f"{f.mean_ranks.iloc[0]:.2f}" if f else "—",
+                     "CD": f"{f.critical_difference:.2f}" if f else "—",
+                     "Friedman p": f"{f.pvalue:.1e}" if f else "—"})
+    return pd.DataFrame(rows).set_index("experiment")
+
+
+def document(boards: list[Board], command: str = "beetlebench leaderboard") -> Report:
+    """The page: a summary line per experiment, then each experiment's ranking and best per group."""
+    blocks = [
+        Text("Every committed experiment (its canonical data in `results/`), ranked as its own report ranks it: "
+             "Friedman mean ranks over the experiment's problems (1 = best; ties averaged) with Nemenyi's critical "
+             f"difference (CD, α = {stats.ALPHA}): an algorithm whose mean rank is within CD of the first is not "
+             "significantly worse than it. A benchmark ranks each algorithm's mean best value per problem (a BBOB "
+             "problem's is its precision Δf over instances, per (function, dimension)); a trajectory experiment "
+             "ranks each controller's median objective per scenario. The best of a group is the lowest mean rank "
+             "over that group's problems alone (no test). Each experiment's report has the per-problem tests "
+             "(Wilcoxon rank-sum with Holm's correction and the A effect size)."),
+        Table(_summary(boards)),
+    ]
+    for b in boards:
+        blocks.append(Heading(b.name))
+        f = b.friedman
+        description = b.description.rstrip(". ")
+        text = f"{description}. Ranked: {b.measure}, over {b.values.shape[0]} blocks. "
+        text += (f"Friedman χ² = {f.statistic:.1f}, p = {f.pvalue:.1e}; CD = {f.critical_difference:.2f}. "
+                 if f else "Too few algorithms or problems for the Friedman test; mean values shown. ")
+        blocks += [Text(text + f"Report: [{b.name}/index.md]({b.name}/index.md)."), Table(ranking(b))]
+        if len(b.groups) > 1 or ALL not in b.groups:
+            blocks.append(Table(best_per_group(b)))
+    blocks.append(Text(f"Rebuild this page: `{command}` (from `results/`; nothing is run)."))
+    return Report("beetlebench: the leaderboard of every committed experiment", blocks, {})

@@ -1,0 +1,83 @@
+"""The leaderboard page (``reports/index.md``): ranks against hand-computed ones, groups, and the committed page."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from harness.report import leaderboard, render
+from harness.report.leaderboard import ALL, Board, best_per_group, group_of, ranking
+from tests.conftest import run_cli
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def hand_board(values: pd.DataFrame, groups: dict) -> Board:
+    return leaderboard._board("hand", "A hand-made table", "benchmark", "values", values, groups)
+
+
+def test_ranking_places_mean_ranks_and_the_critical_difference_are_the_hand_computed_ones():
+    # Four problems, three algorithms; ranks per row: A 1,1,2,1  B 2,3,1,2  C 3,2,3,3 (ties none)
+    values = pd.DataFrame({"A": [1.0, 0.1, 5.0, 2.0], "B": [2.0, 0.9, 4.0, 3.0], "C": [3.0, 0.5, 6.0, 4.0]},
+                          index=["p1", "p2", "p3", "p4"])
+    board = hand_board(values, {ALL: list(values.index)})
+    table = ranking(board)
+    assert list(table["algorithm"]) == ["A", "B", "C"]
+    assert list(table["mean rank"]) == ["1.25", "2.00", "2.75"]
+    # Demšar (2006), Table 5: q_0.05 = 2.343 for k = 3; CD = q sqrt(k (k + 1) / (6 N)) with N = 4
+    assert board.friedman.critical_difference == pytest.approx(2.343 * np.sqrt(3 * 4 / 24), abs=1e-3)
+    assert list(table["within CD of the first"]) == ["yes", "yes", "yes"]  # 2.75 - 1.25 = 1.5 < CD 1.66
+    assert board.first == "A"
+
+
+def test_best_per_group_ranks_within_the_group_and_lists_ties():
+    values = pd.DataFrame({"A": [1.0, 1.0, 9.0], "B": [2.0, 2.0, 1.0], "C": [3.0, 0.5, 5.0]}, index=["u1", "u2", "m1"])
+    board = hand_board(values, {"unimodal": ["u1", "u2"], "multimodal": ["m1"], "empty": ["gone"]})
+    table = best_per_group(board)
+    assert list(table.index) == ["unimodal", "multimodal"]  # a group with no complete problem is dropped
+    # unimodal: A ranks 1, 2 -> 1.5; B 2, 3 -> 2.5; C 3, 1 -> 2.0
+    assert table.loc["unimodal", "best"] == "A" and table.loc["unimodal", "its mean rank"] == "1.50"
+    assert table.loc["multimodal", "best"] == "B" and table.loc["multimodal", "problems"] == 1
+    tied = hand_board(pd.DataFrame({"A": [1.0, 2.0], "B": [2.0, 1.0], "C": [3.0, 3.0]}, index=["p", "q"]),
+                      {"g": ["p", "q"]})
+    assert best_per_group(tied).loc["g", "best"] == "A, B"
+
+
+def test_a_problem_is_in_its_suite_group_else_its_table1_class_else_all():
+    assert group_of({"name": "bbob_f001", "group": "separable"}) == "separable"
+    assert group_of({"name": "f6"}) == "multimodal f5-f7"
+    assert group_of({"name": "f1-shifted", "base": "f1"}) == "unimodal f1-f4"
+    assert group_of({"name": "f12"}) == "fixed-dimension multimodal f8-f15"
+    assert group_of({"name": "bowl", "base": None}) == ALL
+
+
+def test_with_fewer_than_three_algorithms_there_is_no_friedman_test_and_the_means_are_shown():
+    board = hand_board(pd.DataFrame({"A": [1.0, 2.0], "B": [3.0, 4.0]}, index=["p", "q"]), {ALL: ["p", "q"]})
+    assert board.friedman is None and board.first == "A"
+    assert list(ranking(board)["mean value"]) == ["1.5", "3.5"]
+
+
+@pytest.mark.slow
+def test_the_committed_leaderboard_is_rebuilt_from_the_committed_canonical_data():
+    boards = leaderboard.build(ROOT / "results")
+    names = sorted(p.name for p in (ROOT / "results").iterdir() if (p / "meta.json").is_file())
+    assert [b.name for b in boards] == names
+    assert render.markdown(leaderboard.document(boards)) == (ROOT / "reports" / "index.md").read_text()
+
+
+def test_the_command_writes_both_pages_with_links_and_an_empty_results_folder_is_one_line(tmp_path):
+    results = tmp_path / "results"
+    for name in ("pso-settings", "paper-trajectory"):
+        shutil.copytree(ROOT / "results" / name, results / name)
+    out = tmp_path / "pages"
+    run_cli("leaderboard", "--results", results, "--out", out, cwd=tmp_path, check=0)
+    page = (out / "index.md").read_text()
+    assert "[pso-settings](pso-settings/index.md)" in page and "| 1 | IPOPT-NMPC |" in page
+    assert '<a href="paper-trajectory/index.html">' in (out / "index.html").read_text()
+    (tmp_path / "none").mkdir()
+    proc = run_cli("leaderboard", "--results", tmp_path / "none", "--out", out, cwd=tmp_path, check=2)
+    assert "no canonical data under" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
