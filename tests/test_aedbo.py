@@ -32,13 +32,14 @@ def mround(x):
     return int(math.floor(abs(x) + 0.5)) * (1 if x >= 0 else -1)
 
 
-def aedbo_literal(fobj, lb, ub, pop, dim, M, rng, branch="standard", joins=True):
+def aedbo_literal(fobj, lb, ub, pop, dim, M, rng, branch="standard", joins=True, variates="coordinate"):
     """AEDBO with all four strategies, beetle by beetle and coordinate by coordinate.
 
     The paper's equations (58)-(75) on top of Matlab/DBO.m, with the reading of
     the module docstring (standard Tent branch, mod 1, best N in order of
     fitness, roles 6:7 between breeders and foragers, σ = 1, mutant into X^b and
-    the best beetle) or the alternatives ``branch="printed"``, ``joins=False``,
+    the best beetle, variates per coordinate) or the alternatives ``branch="printed"``, ``joins=False``,
+    ``variates="shared"``,
     reading the random numbers in the vectorised code's order.
     """
     lb, ub = np.full(dim, lb, float), np.full(dim, ub, float)
@@ -130,9 +131,11 @@ def aedbo_literal(fobj, lb, ub, pop, dim, M, rng, branch="standard", joins=True)
             if pFit[i] < fMin:
                 fMin, bestX = pFit[i], pX[i].copy()
         # Eqs. (72)-(75), Algorithm line 22: mutate the best, keep it if strictly better.
-        cau, gau = first(rng.cauchy(dim)), first(rng.normal(dim))
+        n = dim if variates == "coordinate" else 1
+        cau, gau = first(rng.cauchy(n)), first(rng.normal(n))
         lam1, lam2 = 1 - t**2 / M**2, t**2 / M**2
-        U = np.array([bestX[j] * (1 + lam1 * 1.0 * cau[j] + lam2 * 1.0 * gau[j]) for j in range(dim)])
+        pick = (lambda j: j) if variates == "coordinate" else (lambda j: 0)  # noqa: E731
+        U = np.array([bestX[j] * (1 + lam1 * 1.0 * cau[pick(j)] + lam2 * 1.0 * gau[pick(j)]) for j in range(dim)])
         U = bounds(U, lb, ub)
         fU = fobj(U)
         if fU < fMin:
@@ -152,12 +155,15 @@ def aedbo_literal(fobj, lb, ub, pop, dim, M, rng, branch="standard", joins=True)
         (shifted, -10.0, 10.0, 13, 5, 40, {}),
         (sphere, -100.0, 100.0, 30, 12, 25, {}),
         (shifted, -10.0, 10.0, 30, 5, 40, {"branch": "printed", "joins": False}),
+        (shifted, -10.0, 10.0, 30, 5, 40, {"variates": "shared"}),
+        (sphere, -100.0, 100.0, 13, 7, 30, {"variates": "shared", "joins": False}),
     ],
 )
 def test_vectorised_aedbo_equals_the_literal_transcription(fn, lo, hi, pop, dim, T, params):
     seeds = [3, 11]
     problem = Function(fn, name="p", dim=dim, lower=lo, upper=hi)
-    ours = {"tent_branch": params.get("branch", "standard"), "mutant_joins_population": params.get("joins", True)}
+    ours = {"tent_branch": params.get("branch", "standard"), "mutant_joins_population": params.get("joins", True),
+            "mutation_variates": params.get("variates", "coordinate")}
     res = minimize("AEDBO", problem, seeds=seeds, iterations=T, pop_size=pop, **ours)
     for row, seed in enumerate(seeds):
         fmin, best_x, curve = aedbo_literal(lambda v: float(fn(v)), lo, hi, pop, dim, T, Streams([seed]), **params)
@@ -419,6 +425,35 @@ def test_mutant_follows_eq72():
     assert np.allclose(cauchy_gaussian_mutant(best, c, g, 0, 10, 2.0), best * (1 + 2 * c))
 
 
+def test_shared_variates_scale_the_whole_best_vector_by_one_hand_computed_factor():
+    # One run, D = 3, t = 5 of T = 10 (λ1 = 3/4, λ2 = 1/4): the mutant is X^b (1 + λ1 c + λ2 g) with
+    # the one Cauchy and the one Gauss draw of the run's stream, the same factor on every coordinate.
+    best = np.array([[0.5, -0.25, 1.0]])
+    s = DBOState(x=best[:, None].copy(), fit=np.array([[2.0]]), pX=best[:, None].copy(), pFit=np.array([[2.0]]),
+                 XX=best[:, None].copy(), bestX=best.copy(), fMin=np.array([2.0]))
+    problem = Function(sphere, name="p", dim=3, lower=-1e6, upper=1e6)
+    ctx = Context(problem, seeds=[4], pop_size=1, T=10)
+    ctx.t = 5
+    twin = Streams([4])
+    c, g = float(twin.cauchy(1)[0, 0]), float(twin.normal(1)[0, 0])
+    out = AEDBO(mutation_variates="shared").mutate(ctx, s)
+    U = best[0] * (1 + 0.75 * c + 0.25 * g)
+    fU = float(np.sum(U**2))
+    assert ctx.evals.tolist() == [1]
+    assert out.fMin[0] == min(fU, 2.0)
+    assert np.array_equal(out.bestX[0], U if fU < 2.0 else best[0])
+    ratio = U / best[0]
+    assert ratio[0] == ratio[1] == ratio[2]  # one factor: the mutant lies on the ray from the origin through X^b
+    ctx = Context(problem, seeds=[4], pop_size=1, T=10)
+    ctx.t = 5
+    twin = Streams([4])
+    c, g = twin.cauchy(3)[0], twin.normal(3)[0]
+    U = best[0] * (1 + 0.75 * c + 0.25 * g)  # the default: three of each, one per coordinate
+    out = AEDBO().mutate(ctx, s)
+    assert out.fMin[0] == min(float(np.sum(U**2)), 2.0)
+    assert len(set((U / best[0]).tolist())) == 3
+
+
 def test_best_so_far_never_worsens_and_matches_the_harness_record():
     problem = Function(shifted, name="p", dim=5, lower=-10, upper=10)
     res = minimize("AEDBO", problem, seeds=range(4), iterations=50, pop_size=30)
@@ -446,7 +481,7 @@ def test_evaluation_budget_cuts_cleanly():
 
 def test_bad_parameters_are_refused():
     bad_values = (dict(tent_branch="x"), dict(tent_wrap="none"), dict(tent_axis="rows"), dict(kappa=1.0),
-                  dict(P_initial=0.7), dict(q=0))
+                  dict(P_initial=0.7), dict(q=0), dict(mutation_variates="per-run"))
     for bad in bad_values:
         with pytest.raises(optimizers.ParameterError):
             optimizers.get("AEDBO", **bad)

@@ -73,6 +73,19 @@ Deliberate choices (the paper leaves them open), each exposed as a parameter:
   False replaces X^b alone. Acceptance is strict (f(U) < f(X^b)), like DBO's
   selection; the trial arrays (which feed the next worst and X*) are untouched.
   The mutant is clamped to the box before it is evaluated.
+- ``mutation_variates``: Eq. (72) does not say whether Cauchy(0, σ²) and
+  Gauss(0, σ²) are drawn per coordinate or once per mutation. ``"coordinate"``
+  (default) draws D of each, the reading of a vector equation whose terms are
+  vectors (and of the Cauchy-Gaussian mutations of the same lineage, e.g.
+  ``X .* (1 + trnd(1, 1, dim))`` style per-coordinate noise). ``"shared"`` draws
+  one of each and scales the whole best vector by one random factor: what
+  MATLAB's ``randn`` without arguments, or ``tan(pi*(rand-0.5))`` on a scalar,
+  gives. It is a jump along the ray from the origin through X^b, so it favours
+  functions whose optimum is at the origin: measured at pop 30 x 500, 30
+  seeds, f1 mean 1.2e-161 (median 1.1e-200) against 2.0e-97 per coordinate and
+  the paper's 6.29e-200, f3 2.6e-141 against 3.7e-18 (paper 9.43e-166), but
+  f1 with its optimum moved to 0.1 ub 0.068 against 0.17 (DBO 2.5). The
+  ``aedbo-readings`` experiment measures it at 100 seeds.
 
 Evaluations per run: N (2N with ``initialization``) at initialisation and N
 (N + 1 with ``mutation``) per iteration: 15,560 for AEDBO at 30 x 500.
@@ -95,6 +108,7 @@ from optimizers.registry import register
 TENT_BRANCHES = ("standard", "printed")
 TENT_WRAPS = ("mod", "clip", "reflect")
 TENT_AXES = ("dimension", "population", "diagonal")
+MUTATION_VARIATES = ("coordinate", "shared")
 
 
 def wrap_unit(z, how: str):
@@ -217,6 +231,9 @@ class AEDBO(DBO):
     sigma : scale of the Cauchy and Gauss variates of Eq. (72), 1 (Eq. 73 at the best).
     mutant_joins_population : an accepted mutant also becomes the best beetle's
         personal best (True), or only X^b (False).
+    mutation_variates : Eq. (72)'s Cauchy and Gauss variates drawn per
+        coordinate ("coordinate", default) or once per mutation and shared by
+        every coordinate ("shared"); see the module docstring.
     """
 
     version = "1"
@@ -236,6 +253,7 @@ class AEDBO(DBO):
     P_sum: float = 0.6
     sigma: float = 1.0
     mutant_joins_population: bool = True
+    mutation_variates: str = "coordinate"
 
     def __post_init__(self):
         super().__post_init__()
@@ -245,6 +263,8 @@ class AEDBO(DBO):
             raise ValueError(f"tent_wrap must be one of {TENT_WRAPS}, got {self.tent_wrap!r}")
         if self.tent_axis not in TENT_AXES:
             raise ValueError(f"tent_axis must be one of {TENT_AXES}, got {self.tent_axis!r}")
+        if self.mutation_variates not in MUTATION_VARIATES:
+            raise ValueError(f"mutation_variates must be one of {MUTATION_VARIATES}, got {self.mutation_variates!r}")
         if not 0 < self.kappa < 1:
             raise ValueError(f"kappa must be in (0, 1) (the map divides by kappa and 1 - kappa), got {self.kappa}")
         if not (0 <= min(self.P_initial, self.P_end) and max(self.P_initial, self.P_end) <= self.P_sum <= 1):
@@ -290,7 +310,8 @@ class AEDBO(DBO):
 
     def mutate(self, ctx, s: DBOState) -> DBOState:
         """Algorithm line 22: Cauchy-Gaussian mutant of X^b (Eq. 72), kept only if strictly better."""
-        cauchy, gauss = ctx.rng.cauchy(ctx.dim), ctx.rng.normal(ctx.dim)
+        n = ctx.dim if self.mutation_variates == "coordinate" else 1  # "shared": one factor for every coordinate
+        cauchy, gauss = ctx.rng.cauchy(n), ctx.rng.normal(n)
         U = ctx.clip(cauchy_gaussian_mutant(s.bestX, cauchy, gauss, ctx.t, ctx.T, self.sigma))
         fU = ctx.evaluate(U)
         better = fU < s.fMin
