@@ -27,6 +27,11 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, ClassVar
 
+#: Field metadata of a parameter added after runs were stored under keys without it: it enters a run's
+#: key only when set to another value than its default (which gives the numbers of the runs before it),
+#: so adding it orphans no store. ``dataclasses.field(default=..., metadata=KEYED_WHEN_SET)``.
+KEYED_WHEN_SET = {"keyed": "when set"}
+
 
 @dataclasses.dataclass(frozen=True)
 class Optimizer:
@@ -71,8 +76,13 @@ class Optimizer:
         return True
 
     def params(self) -> dict[str, Any]:
-        """The parameter values, as plain data (for run keys and reports)."""
+        """The parameter values, as plain data (for reports and results)."""
         return {f.name: _plain(getattr(self, f.name)) for f in dataclasses.fields(self)}
+
+    def key_params(self) -> dict[str, Any]:
+        """The parameters in a run's key: :meth:`params` without a :data:`KEYED_WHEN_SET` one at its default."""
+        return {f.name: _plain(getattr(self, f.name)) for f in dataclasses.fields(self)
+                if not (f.metadata.get("keyed") == KEYED_WHEN_SET["keyed"] and getattr(self, f.name) == f.default)}
 
 
 def _plain(value):

@@ -54,6 +54,22 @@ def test_trajectory_keys_are_the_committed_ones_and_only_an_injected_warm_start_
         assert (injected[where] == key) == exact
 
 
+def test_a_parameter_keyed_when_set_keeps_the_keys_at_its_default_and_changes_them_when_set():
+    from optimizers.metaheuristics.aedbo import AEDBO
+
+    assert AEDBO().params()["mutation_variates"] == "coordinate" and "mutation_variates" not in AEDBO().key_params()
+    assert AEDBO(mutation_variates="shared").key_params()["mutation_variates"] == "shared"
+    exp = experiment.load("paper-table2")
+    problem = exp.problems[0]
+
+    def key(**params):
+        spec = experiment.AlgorithmSpec(label="AEDBO", name="AEDBO", params=params)
+        return experiment.run_key(experiment.run_spec(spec, problem, exp, 0))
+
+    assert key() == key(mutation_variates="coordinate") != key(mutation_variates="shared")
+    assert key(sigma=2.0) != key()  # an ordinary parameter is in the key at any value
+
+
 def test_the_numerics_change_every_key(monkeypatch):
     exp = experiment.load("smoke")
     before = execute.all_keys(exp)

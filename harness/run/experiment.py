@@ -360,7 +360,7 @@ def run_spec(algorithm: AlgorithmSpec, problem: ProblemSpec, exp: Experiment, se
     return {
         "implementation": type(opt).implementation,
         "version": type(opt).version,
-        "params": opt.params(),
+        "params": opt.key_params(),
         **prob.spec(),
         "iterations": exp.iterations,
         "max_evals": exp.max_evals_for(prob.dim),

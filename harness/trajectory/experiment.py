@@ -304,7 +304,7 @@ def run_spec(controller: ControllerSpec, scenario: ScenarioSpec, settings: LoopS
     opt = controller.build()
     spec = {
         "kind": KIND, "implementation": type(opt).implementation, "version": type(opt).version,
-        "params": opt.params(), "scenario": scenario_spec(scenario.build()), "duration": float(settings.duration),
+        "params": opt.key_params(), "scenario": scenario_spec(scenario.build()), "duration": float(settings.duration),
         "horizon": settings.horizon, "model": settings.model, "model_params": settings.model_params,
         "cost": dataclasses.asdict(settings.cost_instance()), "reference": _identity(settings.reference),
         "segment_samples": settings.segment_samples, "seed": int(seed), "numerics": numerics.fingerprint(),
@@ -321,7 +321,7 @@ def _identity(name: str | None) -> dict | None:
     if name is None:
         return None
     opt = optimizers.get(name)
-    return {"implementation": type(opt).implementation, "version": type(opt).version, "params": opt.params()}
+    return {"implementation": type(opt).implementation, "version": type(opt).version, "params": opt.key_params()}
 
 
 def all_runs(exp: TrajectoryExperiment):

@@ -82,7 +82,7 @@ class MetaheuristicController:
         self.seeds: tuple[int, ...] = ()
 
     def spec(self) -> dict:
-        spec = {"controller": self.name, "version": type(self.optimizer).version, "params": self.optimizer.params(),
+        spec = {"controller": self.name, "version": type(self.optimizer).version, "params": self.optimizer.key_params(),
                 "iterations": self.iterations, "pop_size": self.pop_size}
         return spec if self.warm_start == "evaluate" else {**spec, "warm_start": self.warm_start}
 
@@ -126,7 +126,7 @@ class ExactController:
         self.session = None
 
     def spec(self) -> dict:
-        return {"controller": self.name, "version": type(self.optimizer).version, "params": self.optimizer.params()}
+        return {"controller": self.name, "version": type(self.optimizer).version, "params": self.optimizer.key_params()}
 
     def supports(self, problem) -> bool:
         return self.optimizer.supports(problem)

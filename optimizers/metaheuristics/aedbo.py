@@ -101,6 +101,7 @@ import dataclasses
 
 import numpy as np
 
+from optimizers.base import KEYED_WHEN_SET
 from optimizers.metaheuristics.common import matlab_round
 from optimizers.metaheuristics.dbo import DBO, DBOState
 from optimizers.registry import register
@@ -253,7 +254,7 @@ class AEDBO(DBO):
     P_sum: float = 0.6
     sigma: float = 1.0
     mutant_joins_population: bool = True
-    mutation_variates: str = "coordinate"
+    mutation_variates: str = dataclasses.field(default="coordinate", metadata=KEYED_WHEN_SET)  # keys stay
 
     def __post_init__(self):
         super().__post_init__()
