@@ -76,6 +76,11 @@ class Dataset:
         return [a["label"] for a in self.meta["algorithms"]]
 
     @property
+    def readings(self) -> dict[str, str]:
+        """Each algorithm's label and the published column it is compared with (its ``paper``, else its label)."""
+        return {a["label"]: a.get("paper", a["label"]) for a in self.meta["algorithms"]}
+
+    @property
     def functions(self) -> list[str]:
         return [p["label"] for p in self.meta["problems"]]
 
@@ -182,6 +187,7 @@ def machine() -> dict:
 def _algorithm_meta(spec, exp) -> dict:
     opt = spec.build()
     own = {} if spec.seeds is None else {"seeds": list(exp.seeds_for(spec))}  # fewer seeds than the experiment
+    own.update({} if spec.paper is None else {"paper": spec.paper})  # the published column it is a reading of
     return {"label": spec.label, "name": spec.name, "implementation": type(opt).implementation,
             "version": type(opt).version, "params": opt.params(), **own}
 

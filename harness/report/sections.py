@@ -83,9 +83,10 @@ def findings() -> list[dict]:
         return tomllib.load(fh)["finding"]
 
 
-def verdicts(a: Analysis) -> dict[tuple[str, str], bool]:
-    """``(function, algorithm) -> agrees`` for every cell that has a published value (see :mod:`harness.report.agreement`)."""
-    published = a.paper.set_index(["function", "algorithm"])
+def verdicts(a: Analysis, paper: pd.DataFrame | None = None) -> dict[tuple[str, str], bool]:
+    """``(function, algorithm) -> agrees`` for every cell that has a published value in ``paper`` (default:
+    the analysis's; see :mod:`harness.report.agreement`)."""
+    published = (a.paper if paper is None else paper).set_index(["function", "algorithm"])
     optima = _optima(a.dataset)
     out = {}
     for fn in a.dataset.functions:
@@ -120,7 +121,8 @@ def _agreement(a: Analysis) -> list:
         if a.dataset.name not in finding["experiments"]:
             continue
         mine = sorted((k for k in misses - explained if k[0] in finding["functions"]
-                       and ("*" in finding["algorithms"] or k[1] in finding["algorithms"])),
+                       and ("*" in finding["algorithms"] or k[1] in finding["algorithms"]
+                            or a.dataset.readings[k[1]] in finding["algorithms"])),
                       key=lambda k: (a.dataset.functions.index(k[0]), algorithms.index(k[1])))
         if not mine:
             continue
@@ -132,7 +134,28 @@ def _agreement(a: Analysis) -> list:
     rest = sorted(misses - explained, key=lambda k: (a.dataset.functions.index(k[0]), algorithms.index(k[1])))
     if rest:
         blocks.append(Text("Misses not explained yet: " + ", ".join(f"{fn} {alg}" for fn, alg in rest) + "."))
-    return blocks
+    return blocks + _agreement_per_reading(a)
+
+
+def _agreement_per_reading(a: Analysis) -> list:
+    """With several published tables, or columns that are readings of a published algorithm: how many
+    functions each of ours agrees on with that algorithm in each table."""
+    names = tables.reference_names(a.dataset.meta["experiment"]["reference"])
+    readings = a.dataset.readings
+    if len(names) < 2 and all(label == column for label, column in readings.items()):
+        return []
+    rows = {}
+    for label in a.algorithms:
+        cells = [readings[label]]
+        for name in names:
+            mine = verdicts(a, tables.published(name, {label: readings[label]}))
+            cells.append(f"{sum(mine.values())}/{len(mine)}" if mine else tables.MISSING)
+        rows[label] = cells
+    frame = pd.DataFrame.from_dict(rows, orient="index", columns=["reads"] + [n.removesuffix(".csv") for n in names])
+    frame.index.name = "algorithm"
+    return [Heading("Agreement per reading", level=3), Text(
+        "Functions on which each column's mean agrees with the published algorithm it reads (the same rule), in "
+        "each published table."), Table(frame)]
 
 
 def _significance(a: Analysis) -> list:

@@ -44,12 +44,36 @@ def seed_range(seeds) -> str:
     return ", ".join(map(str, seeds))
 
 
+def reference_names(reference) -> list[str]:
+    """An experiment's ``reference``: none, one published table's file name, or a list of them."""
+    if not reference:
+        return []
+    return [reference] if isinstance(reference, str) else list(reference)
+
+
 def reference_table(name: str | None) -> pd.DataFrame:
     """A published table shipped with the package (function, algorithm, mean, std)."""
     if not name:
         return pd.DataFrame(columns=["function", "algorithm", "mean", "std"])
     with (resources.files("harness.report") / "data" / name).open() as fh:
         return pd.read_csv(fh)
+
+
+def published(reference, readings: dict[str, str]) -> pd.DataFrame:
+    """The published mean and std beside each of our algorithms: for each ``label: column`` of
+    ``readings``, the rows of ``column`` (the paper's algorithm that label is a reading of) in the first
+    of the ``reference`` tables that has it, under our label."""
+    tables = [reference_table(name) for name in reference_names(reference)]
+    frames = []
+    for label, column in readings.items():
+        for table in tables:
+            rows = table[table["algorithm"] == column]
+            if len(rows):
+                frames.append(rows.assign(algorithm=label))
+                break
+    if not frames:
+        return reference_table(None)
+    return pd.concat(frames, ignore_index=True)
 
 
 def summarise(runs: pd.DataFrame) -> pd.DataFrame:

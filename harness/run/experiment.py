@@ -5,7 +5,7 @@ name = "paper-table2"
 description = "..."
 seeds = { start = 0, count = 100 }     # or a list: [0, 1, 2]
 pop_size = 30
-reference = "paper_table2.csv"         # published values shown beside ours (optional)
+reference = "paper_table2.csv"         # published values shown beside ours (optional; or a list of tables)
 
 [budget]
 iterations = 500                       # and/or max_evals = 15000, or evals_per_dim = 1000 (COCO's budgets)
@@ -63,6 +63,7 @@ class AlgorithmSpec:
     name: str
     params: dict
     seeds: tuple[int, ...] | None = None  # runs only these of the experiment's seeds (None: all of them)
+    paper: str | None = None  # the published algorithm it is a reading of, compared with (None: its label)
 
     def build(self):
         return optimizers.get(self.name, **self.params)
@@ -102,7 +103,7 @@ class Experiment:
     pop_size: int
     iterations: int | None
     max_evals: int | None
-    reference: str | None
+    reference: str | list[str] | None  # the published table(s) beside ours (harness/report/data)
     source: str  # the TOML text, for reproducibility blocks
     evals_per_dim: int | None = None  # a budget of evals_per_dim * D evaluations per run (COCO's practice)
     targets: str = "half-decades"  # the fixed-target ladder: a key of harness.report.fixed_target.LADDERS
@@ -268,6 +269,7 @@ def _build(data: dict, text: str, origin: str) -> Experiment:
         targets=targets,
         stop_at_target=budget.get("stop_at_target", False),
     )
+    _check_reference(exp.reference, origin)
     unknown_optimum = [s.label for s, p in zip(problem_specs, built) if exp.stop_at_target and p.optimum is None]
     if unknown_optimum:
         raise ExperimentError(f"{origin}: stop_at_target needs a known optimum; {', '.join(unknown_optimum)} has none")
@@ -285,6 +287,20 @@ def _build(data: dict, text: str, origin: str) -> Experiment:
     return exp
 
 
+def _check_reference(reference, origin) -> None:
+    """Each published table ``reference`` names is shipped in harness/report/data."""
+    if reference is None:
+        return
+    names = [reference] if isinstance(reference, str) else reference
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        raise ExperimentError(f"{origin}: reference is a table's file name or a list of them, got {reference!r}")
+    shipped = {p.name for p in (resources.files("harness.report") / "data").iterdir() if p.name.endswith(".csv")}
+    unknown = [n for n in names if n not in shipped]
+    if unknown:
+        raise ExperimentError(f"{origin}: unknown reference table(s) {', '.join(unknown)}; shipped: "
+                              f"{', '.join(sorted(shipped))}")
+
+
 def _as_list(value, key):
     if not isinstance(value, list) or not value:
         raise ExperimentError(f"[{key}] must be a non-empty list")
@@ -294,11 +310,12 @@ def _as_list(value, key):
 def _algorithm(item) -> AlgorithmSpec:
     if isinstance(item, str):
         item = {"name": item}
-    if not isinstance(item, dict) or "name" not in item or not set(item) <= {"name", "label", "params", "seeds"}:
-        raise ExperimentError(f"an algorithm entry takes name, label, params and seeds, got {item!r}")
+    if not isinstance(item, dict) or "name" not in item or not set(item) <= {"name", "label", "params", "seeds", "paper"}:
+        raise ExperimentError(f"an algorithm entry takes name, label, params, seeds and paper, got {item!r}")
     seeds = check_seeds(seeds_from_toml(item["seeds"])) if "seeds" in item else None
     return AlgorithmSpec(label=str(item.get("label", item["name"])), name=str(item["name"]),
-                         params=dict(item.get("params", {})), seeds=seeds)
+                         params=dict(item.get("params", {})), seeds=seeds,
+                         paper=None if "paper" not in item else str(item["paper"]))
 
 
 def _problems(item) -> list[ProblemSpec]:
