@@ -16,6 +16,7 @@ from harness.trajectory.loop import closed_loop, step_seeds
 from harness.run.store import Store
 from harness.trajectory.experiment import load, parse
 from harness.trajectory.store import TrajectoryStore
+from harness.trajectory.summary import holding
 from optimizers.base import Optimizer
 from problems import trajectory as tr
 
@@ -193,3 +194,24 @@ def test_cli_runs_a_scenario_and_resumes(tmp_path, capsys):
     assert "1 runs: 1 ok" in capsys.readouterr().out
     assert cli(*argv) == 0
     assert "1 already stored" in capsys.readouterr().out
+
+
+def test_holding_is_the_share_of_time_at_the_optimum_after_it_first_forms_and_the_branch_at_the_end():
+    t = np.array([0.0, 1.0, 2.0, 4.0, 5.0])
+    # Within 2° of 0 from t = 1 to the sample at t = 2 (held until t = 4), then away, ending near 180.
+    out = holding(t, np.array([10.0, 1.0, -1.5, 90.0, 179.0]), 0.0)
+    assert out == {"held_share": pytest.approx(3.0 / 4.0), "end_branch_deg": 180.0}
+    # Posture optimum 180: -179° is 1° from it (wrapped); held to the end; ends at the 180° branch.
+    assert holding(t, np.array([0.0, 170.0, -179.0, 179.5, 180.0]), 180.0) == {"held_share": 1.0,
+                                                                             "end_branch_deg": 180.0}
+    never = holding(t, np.array([10.0, 20.0, 30.0, 40.0, 50.0]), 0.0)
+    assert np.isnan(never["held_share"]) and np.isnan(never["end_branch_deg"])
+    assert holding(t, np.array([10.0, 20.0, 30.0, 40.0, 0.5]), 0.0) == {"held_share": 1.0, "end_branch_deg": 0.0}
+
+
+def test_the_trajectory_table_counts_the_branches_the_seeds_end_on():
+    runs = pd.DataFrame({"scenario_label": ["p"] * 3, "label": ["A"] * 3, "status": ["ok"] * 3,
+                         "summary": [{"collisions": 0, "held_share": h, "end_branch_deg": b}
+                                     for h, b in ((1.0, 0.0), (0.4, 180.0), (0.5, 180.0))]})
+    table = trajectory_report.summary_table(runs)
+    assert table.loc[0, "end_branch"] == "0°: 1, 180°: 2" and table.loc[0, "held_share"] == 0.5

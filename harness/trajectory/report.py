@@ -16,6 +16,7 @@ import pandas as pd
 from harness.report import figures
 from harness.trajectory.canonical import Dataset
 from harness.trajectory.experiment import TrajectoryExperiment
+from harness.trajectory.summary import holding
 
 
 def summary_table(runs: pd.DataFrame) -> pd.DataFrame:
@@ -31,9 +32,29 @@ def summary_table(runs: pd.DataFrame) -> pd.DataFrame:
     table = table.join(low.add_suffix("_min")).join(high.add_suffix("_max"))
     table["runs"] = grouped.size()
     table["collisions_total"] = grouped["collisions"].sum()
+    if "end_branch_deg" in frame:
+        table["end_branch"] = grouped["end_branch_deg"].agg(_branches)
     failed = runs[runs["status"] != "ok"].groupby(["scenario_label", "label"]).size()
     table["failed"] = failed.reindex(table.index).fillna(0).astype(int)
     return table.reset_index()
+
+
+def _branches(ends: pd.Series) -> str:
+    """How many seeds end at each branch: ``0°: 1, 180°: 2`` (``none`` for neither)."""
+    counts = ends.fillna(-1).value_counts()
+    names = {0.0: "0°", 180.0: "180°", -1: "none"}
+    return ", ".join(f"{names[b]}: {int(counts[b])}" for b in (0.0, 180.0, -1) if b in counts)
+
+
+def with_holding(exp: TrajectoryExperiment, dataset: Dataset) -> pd.DataFrame:
+    """The runs, each finished run's summary with :func:`~harness.trajectory.summary.holding` of its series
+    (the posture's optimum from its scenario), from a store or canonical data alike."""
+    optimum = {sc.label: sc.build().optimum_deg for sc in exp.scenarios}
+    runs = dataset.runs.copy()
+    runs["summary"] = [None if summary is None else
+                       {**summary, **holding(dataset.series[i]["t_s"], dataset.series[i]["delta_deg"], optimum[label])}
+                       for i, summary, label in zip(runs.index, runs["summary"], runs["scenario_label"])]
+    return runs
 
 
 def _fmt(value, digits: int = 2) -> str:
@@ -56,6 +77,7 @@ def _cell(row, name: str, digits: int = 2) -> str:
 
 TABLE_COLUMNS = (
     ("runs", "runs", None), ("formation_s", "form (s)", 0), ("optimum_s", "δ→opt (s)", 0),
+    ("held_share", "held", 2), ("end_branch", "branch at end", "text"),
     ("error_0", "e(0) m", 2), ("error_77", "e(77 s) m", 2), ("error_200", "e(200 s) m", 3),
     ("error_end", "e(end) m", 3), ("reduction_77", "e0/e77", 1), ("reduction_200", "e0/e200", 1),
     ("min_clearance_m", "min clearance m", 0), ("collisions_total", "collisions", None),
@@ -78,7 +100,8 @@ def markdown_table(table: pd.DataFrame, scenario_label: str, columns=TABLE_COLUM
     for _, row in rows.iterrows():
         cells = []
         for name, _, digits in columns:
-            cells.append(str(int(row[name])) if digits is None else _cell(row, name, digits))
+            cells.append(str(int(row[name])) if digits is None else str(row[name]) if digits == "text"
+                         else _cell(row, name, digits))
         out.write(f"| {row['label']} | " + " | ".join(cells) + " |\n")
     return out.getvalue()
 
@@ -275,9 +298,11 @@ def markdown(exp: TrajectoryExperiment, dataset: Dataset) -> str:
     if runs.empty:
         text.write("\nNo stored runs yet: run `beetlebench run` with the same options first.\n")
         return text.getvalue()
-    table = summary_table(runs)
+    table = summary_table(with_holding(exp, dataset))
     text.write("\nMedians over seeds, [min, max] where seeds differ. form: |δ| within 2° of 0 or 180°; "
-               "δ→opt: within 2° of the posture's optimum; gap: J − J_IPOPT per step on the same state "
+               "δ→opt: within 2° of the posture's optimum; held: from then to the end, the share of the time it "
+               "stays within 2° of it; branch at end: how many seeds end formed at δ = 0° or 180° (Eq. 53's error is "
+               "zero on both, so a run can leave the posture's branch for the other); gap: J − J_IPOPT per step on the same state "
                "(cost units: metres of summed error, plus penalty). Solve times: [timings.md](timings.md).\n")
     text.write("\n## The issue's numbers\n\n" + checks(table))
     for sc in exp.scenarios:

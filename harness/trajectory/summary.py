@@ -17,6 +17,9 @@ when it is reported:
   ``objective_ratio``: sum J / sum J_IPOPT over those steps; ``time_ratio``: median time per step
   over IPOPT's median on the same states;
 - ``evaluations_median``, ``iterations_median``, ``success_rate``.
+
+:func:`holding` is what the report adds from the series alone (so canonical data give it too): whether
+the configuration is *held* once formed, not only reached.
 """
 
 from __future__ import annotations
@@ -34,6 +37,29 @@ def _first_time(mask: np.ndarray, t: np.ndarray) -> float:
     return float(t[np.argmax(mask)]) if mask.any() else math.nan
 
 
+def _off(delta, target_deg) -> np.ndarray:
+    """|δ - target| wrapped to [0, 180] degrees."""
+    return np.abs(((delta - target_deg) + 180) % 360 - 180)
+
+
+def holding(t: np.ndarray, delta: np.ndarray, optimum_deg: float | None) -> dict:
+    """``held_share``: from the first time |δ| is within FORM_DEG of the posture's optimum to the end,
+    the share of that time it stays there (time-weighted over the samples; NaN if never reached);
+    ``end_branch_deg``: the configuration formed at the end, 0 or 180 (within FORM_DEG of either branch
+    of the cost's zero error), else NaN."""
+    end = float(delta[-1])
+    branch = next((b for b in (0.0, 180.0) if _off(end, b) <= FORM_DEG), math.nan)
+    if optimum_deg is None:
+        return {"held_share": math.nan, "end_branch_deg": branch}
+    near = _off(delta, optimum_deg) <= FORM_DEG
+    if not near.any():
+        return {"held_share": math.nan, "end_branch_deg": branch}
+    first = int(np.argmax(near))
+    dt = np.diff(t[first:])  # each sample holds until the next one
+    share = float(np.sum(dt[near[first:-1]]) / np.sum(dt)) if dt.size and np.sum(dt) > 0 else 1.0
+    return {"held_share": share, "end_branch_deg": branch}
+
+
 def run_summary(series: dict, scenario) -> dict:
     """The metrics of one run's series (see the module docstring)."""
     t, delta, error = series["t_s"], series["delta_deg"], series["error_m"]
@@ -43,7 +69,7 @@ def run_summary(series: dict, scenario) -> dict:
     out = {
         "formation_s": _first_time(near, t),
         "optimum_s": math.nan if scenario.optimum_deg is None else _first_time(
-            np.abs(((delta - scenario.optimum_deg) + 180) % 360 - 180) <= FORM_DEG, t),
+            _off(delta, scenario.optimum_deg) <= FORM_DEG, t),
         "error_0": float(error[0]),
         "error_end": float(error[-1]),
         "min_clearance_m": float(np.min(series["path_clearance_m"])),
