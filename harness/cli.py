@@ -21,7 +21,7 @@ from pathlib import Path
 import optimizers
 import problems
 from harness import bench, report
-from harness.report import canonical, coco, export, iohprofiler, leaderboard, render
+from harness.report import canonical, claims, coco, export, iohprofiler, leaderboard, render
 from harness.run import execute, executors, numerics
 from harness.run import experiment as experiments
 from harness.run.numerics import NumericsError
@@ -137,6 +137,14 @@ def _parser() -> argparse.ArgumentParser:
                    help=f"folder of the canonical data (default {canonical.DEFAULT_ROOT})")
     p.add_argument("--out", type=Path, default=Path("reports"), help="folder of index.md and index.html (default reports)")
     p.set_defaults(command=cmd_leaderboard)
+
+    p = sub.add_parser("claims", help="reports/claims/index.md: what the committed evidence says about each claim "
+                                      "of the AEDBO paper's results section (nothing is run)")
+    p.add_argument("--results", type=Path, default=canonical.DEFAULT_ROOT,
+                   help=f"folder of the canonical data (default {canonical.DEFAULT_ROOT})")
+    p.add_argument("--out", type=Path, default=Path("reports") / "claims",
+                   help="folder of index.md and index.html (default reports/claims)")
+    p.set_defaults(command=cmd_claims)
 
     p = sub.add_parser("merge", help="combine stores (e.g. from --shard runs) into --store")
     p.add_argument("sources", nargs="+", type=Path, metavar="STORE")
@@ -460,6 +468,13 @@ def cmd_leaderboard(args) -> int:
     boards = leaderboard.build(args.results)
     written = render.write(leaderboard.document(boards), args.out)
     print(f"leaderboard of {len(boards)} experiments: {', '.join(map(str, written))}")
+    return 0
+
+
+def cmd_claims(args) -> int:
+    evidence = claims.Evidence.read(args.results)
+    written = render.write(claims.document(evidence), args.out)
+    print(f"claims of the paper, from {', '.join(claims.EXPERIMENTS)}: {', '.join(map(str, written))}")
     return 0
 
 
