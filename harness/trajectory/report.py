@@ -93,7 +93,9 @@ TIMING_COLUMNS = (
 
 
 def markdown_table(table: pd.DataFrame, scenario_label: str, columns=TABLE_COLUMNS) -> str:
+    """One scenario's rows; a column the table lacks (the holding metrics, without the series) is left out."""
     rows = table[table["scenario_label"] == scenario_label]
+    columns = [c for c in columns if c[0] in table.columns]
     out = io.StringIO()
     out.write("| controller | " + " | ".join(title for _, title, _ in columns) + " |\n")
     out.write("|---|" + "---:|" * len(columns) + "\n")
