@@ -81,3 +81,9 @@ def test_the_command_writes_both_pages_with_links_and_an_empty_results_folder_is
     (tmp_path / "none").mkdir()
     proc = run_cli("leaderboard", "--results", tmp_path / "none", "--out", out, cwd=tmp_path, check=2)
     assert "no canonical data under" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+    (results / "pso-settings" / "traces.parquet").unlink()  # a damaged folder: named, one line, exit 2
+    proc = run_cli("leaderboard", "--results", results, "--out", out, cwd=tmp_path, check=2)
+    assert "pso-settings lacks traces.parquet" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+    (results / "pso-settings" / "meta.json").write_text("{not json")
+    proc = run_cli("leaderboard", "--results", results, "--out", out, cwd=tmp_path, check=2)
+    assert "meta.json is not JSON" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1

@@ -231,14 +231,37 @@ def parquet(table, path: Path) -> None:
                    column_encoding=encodings)
 
 
-def read(path: Path) -> Dataset:
-    """The dataset written into the folder ``path``."""
+def read_meta(path: Path, format: str, files: tuple[str, ...]) -> dict:
+    """``path/meta.json`` of canonical data of ``format`` whose ``files`` are all there, or a
+    :class:`CanonicalError` naming what is wrong (no data, not JSON, another format, a missing file)."""
+    path = Path(path)
     meta_file = path / "meta.json"
     if not meta_file.is_file():
         raise CanonicalError(f"no canonical data at {path} (expected {meta_file})")
-    meta = json.loads(meta_file.read_text())
-    if meta.get("format") != FORMAT:
-        raise CanonicalError(f"{path} holds canonical data of format {meta.get('format')!r}; this beetlebench reads {FORMAT!r}")
+    try:
+        meta = json.loads(meta_file.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise CanonicalError(f"{meta_file} is not JSON ({exc}); rewrite it with `beetlebench report NAME --canonical`") from None
+    if not isinstance(meta, dict) or meta.get("format") != format:
+        found = meta.get("format") if isinstance(meta, dict) else None
+        raise CanonicalError(f"{path} holds canonical data of format {found!r}; this beetlebench reads {format!r}")
+    absent = [name for name in files if not (path / name).is_file()]
+    if absent:
+        raise CanonicalError(f"{path} lacks {', '.join(absent)}; rewrite it with `beetlebench report NAME --canonical`")
+    return meta
+
+
+def format_of(path: Path) -> str | None:
+    """The ``format`` recorded in ``path/meta.json`` (None if it cannot be read)."""
+    try:
+        return json.loads((Path(path) / "meta.json").read_text()).get("format")
+    except (OSError, ValueError, AttributeError):
+        return None
+
+
+def read(path: Path) -> Dataset:
+    """The dataset written into the folder ``path``."""
+    meta = read_meta(path, FORMAT, ("runs.csv", "traces.parquet", "runtimes.parquet"))
     runs = pd.read_csv(path / "runs.csv", index_col="run", dtype=RUN_COLUMNS, keep_default_na=False, na_values={"best_f": [""], "evals_used": [""], "wall_s": [""], "nonfinite": [""]})
     runs.index = runs.index.astype("int64")
     traces = pd.read_parquet(path / "traces.parquet").astype(TRACE_COLUMNS)

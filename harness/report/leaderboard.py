@@ -96,11 +96,10 @@ def trajectory_board(dataset: trajectory_canonical.Dataset) -> Board:
 
 
 def read(folder: Path) -> Board:
-    """The leaderboard of the canonical data in ``folder`` (either kind)."""
-    try:
-        return benchmark_board(canonical.read(folder))
-    except canonical.CanonicalError:
+    """The leaderboard of the canonical data in ``folder`` (either kind, by the format it records)."""
+    if canonical.format_of(folder) == trajectory_canonical.FORMAT:
         return trajectory_board(trajectory_canonical.read(folder))
+    return benchmark_board(canonical.read(folder))
 
 
 def build(results: Path = RESULTS) -> list[Board]:

@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 
-from harness.report.canonical import DEFAULT_ROOT, CanonicalError, choose, machine, parquet
+from harness.report.canonical import DEFAULT_ROOT, choose, machine, parquet, read_meta
 from harness.trajectory.experiment import TrajectoryExperiment, all_runs
 from harness.trajectory.store import TrajectoryStore
 from harness.trajectory.summary import COUNTS, run_summary
@@ -120,13 +120,7 @@ def write(dataset: Dataset, path: Path) -> list[Path]:
 def read(path: Path) -> Dataset:
     """The dataset written into the folder ``path``."""
     path = Path(path)
-    meta_file = path / "meta.json"
-    if not meta_file.is_file():
-        raise CanonicalError(f"no canonical data at {path} (expected {meta_file})")
-    meta = json.loads(meta_file.read_text())
-    if meta.get("format") != FORMAT:
-        raise CanonicalError(f"{path} holds canonical data of format {meta.get('format')!r}; this beetlebench reads "
-                             f"{FORMAT!r}")
+    meta = read_meta(path, FORMAT, ("runs.csv", "series.parquet"))
     table = pd.read_csv(path / "runs.csv", index_col="run", dtype=RUN_COLUMNS, keep_default_na=False,
                         na_values={name: [""] for name in ("wall_s",)})
     metric_columns = [c for c in table.columns if c not in RUN_COLUMNS]
