@@ -16,6 +16,7 @@ import os
 import shlex
 import sqlite3
 import sys
+import time
 from pathlib import Path
 
 import optimizers
@@ -457,10 +458,17 @@ def cmd_reproduce(args) -> int:
     """``run`` then ``report`` for each of the paper's experiments: Tables 2 and 3, then Figs 10-13."""
     common = ["--store", str(args.store), *(["--workers", str(args.workers)] if args.workers else []),
               *(["--batch-size", str(args.batch_size)] if args.batch_size else [])]
-    status = 0
+    status, times = 0, []
     for name in PAPER_EXPERIMENTS:
+        start = time.perf_counter()
         status = max(status, main(["run", name, *common, *(["--no-progress"] if args.no_progress else [])]))
+        ran = time.perf_counter() - start
         status = max(status, main(["report", name, "--store", str(args.store)]))
+        times.append((name, ran, time.perf_counter() - start - ran))
+    print("\nreproduce: the time of each part (run + report)")
+    for name, ran, reported in times:
+        print(f"  {name:<20} {ran:8.1f} s + {reported:6.1f} s")
+    print(f"  {'total':<20} {sum(t[1] + t[2] for t in times):8.1f} s")
     return status
 
 

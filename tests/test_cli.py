@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import harness.cli
 from harness.cli import main
 from harness.report import canonical
 from harness.run import experiment as experiments
@@ -280,3 +281,15 @@ def test_ctrl_c_stops_quietly_and_keeps_what_was_committed(tmp_path):
     assert proc.returncode == 130, err
     assert "interrupted; committed runs are kept" in err and "Traceback" not in err and "KeyboardInterrupt" not in err
     assert 4 <= len(stored(store)) < 240
+
+
+def test_reproduce_runs_and_reports_each_part_and_prints_its_times(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(harness.cli, "PAPER_EXPERIMENTS", ("smoke",))
+    monkeypatch.chdir(tmp_path)
+    assert main(["reproduce", "--store", str(tmp_path / "s.sqlite"), "--workers", "1", "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert (tmp_path / "reports" / "smoke" / "index.md").is_file()
+    times = out[out.index("reproduce: the time of each part"):].splitlines()
+    assert times[1].split()[0] == "smoke" and times[2].split()[0] == "total"
+    run_s, report_s = float(times[1].split()[1]), float(times[1].split()[4])
+    assert float(times[2].split()[1]) == pytest.approx(run_s + report_s, abs=0.11)
