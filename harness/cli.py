@@ -473,7 +473,7 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_leaderboard(args) -> int:
-    boards = leaderboard.build(args.results)
+    boards = leaderboard.build(args.results, trajectory_report.READERS)
     written = render.write(leaderboard.document(boards), args.out)
     print(f"leaderboard of {len(boards)} experiments: {', '.join(map(str, written))}")
     return 0

@@ -22,7 +22,9 @@ from harness.trajectory import experiment as trajectory_experiment
 from harness.trajectory import report as trajectory_report
 
 ROOT = Path(__file__).resolve().parents[1]
-REPORTS = sorted(p.name for p in (ROOT / "reports").iterdir() if (p / "index.md").is_file() and p.name != "performance")
+#: performance (the speed benchmark) and claims (tests/test_claims.py) are pages over other data
+REPORTS = sorted(p.name for p in (ROOT / "reports").iterdir()
+                 if (p / "index.md").is_file() and p.name not in ("performance", "claims"))
 
 
 def test_every_committed_report_has_its_canonical_data():

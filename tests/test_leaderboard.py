@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 
 from harness.report import leaderboard, render
+from harness.trajectory import report as trajectory_report
 from harness.report.leaderboard import ALL, Board, best_per_group, group_of, ranking
 from tests.conftest import run_cli
 
@@ -17,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def hand_board(values: pd.DataFrame, groups: dict) -> Board:
-    return leaderboard._board("hand", "A hand-made table", "benchmark", "values", values, groups)
+    return leaderboard.make("hand", "A hand-made table", "benchmark", "values", values, groups)
 
 
 def test_ranking_places_mean_ranks_and_the_critical_difference_are_the_hand_computed_ones():
@@ -63,7 +64,7 @@ def test_with_fewer_than_three_algorithms_there_is_no_friedman_test_and_the_mean
 
 @pytest.mark.slow
 def test_the_committed_leaderboard_is_rebuilt_from_the_committed_canonical_data():
-    boards = leaderboard.build(ROOT / "results")
+    boards = leaderboard.build(ROOT / "results", trajectory_report.READERS)
     names = sorted(p.name for p in (ROOT / "results").iterdir() if (p / "meta.json").is_file())
     assert [b.name for b in boards] == names
     assert render.markdown(leaderboard.document(boards)) == (ROOT / "reports" / "index.md").read_text()

@@ -58,8 +58,9 @@ def test_the_closed_loop_snippet_runs():
 
 def test_the_experiment_snippet_is_a_valid_experiment():
     exp = experiment.parse(TOML[0], "README.md")
-    assert [a.name for a in exp.algorithms] == ["DBO"] and exp.algorithms[0].params == {"dance_exclusion": True}
+    assert [a.name for a in exp.algorithms] == ["DBO", "CMA-ES"] and exp.algorithms[0].params == {"dance_exclusion": True}
     assert [p.label for p in exp.problems] == ["f1", "f5@10"] and exp.seeds == tuple(range(30))
+    assert exp.seeds_for(exp.algorithms[0]) == tuple(range(30)) and exp.seeds_for(exp.algorithms[1]) == tuple(range(10))
     assert exp.iterations == 500 and exp.pop_size == 30
 
 

@@ -27,7 +27,6 @@ import pandas as pd
 
 from harness.report import canonical, stats, tables
 from harness.report.render import Heading, Report, Table, Text
-from harness.trajectory import canonical as trajectory_canonical
 from problems.classical import TABLE1_GROUPS
 
 RESULTS = canonical.DEFAULT_ROOT
@@ -64,7 +63,8 @@ def _groups(blocks, group) -> dict[str, list[str]]:
     return out
 
 
-def _board(name, description, kind, measure, values, groups) -> Board:
+def make(name, description, kind, measure, values, groups) -> Board:
+    """A board of a block x algorithm table of values to minimise (rows with a gap dropped) and its groups."""
     values = values.dropna(axis=0, how="any")
     groups = {g: [b for b in blocks if b in values.index] for g, blocks in groups.items()}
     friedman = stats.friedman(values) if values.shape[1] >= 3 and values.shape[0] >= 2 else None
@@ -78,36 +78,33 @@ def benchmark_board(dataset: canonical.Dataset) -> Board:
     means = tables.mean_table(summary, dataset.functions, [a for a in dataset.algorithms if a in present])
     problems = dataset.problems
     groups = _groups(means.index, lambda label: group_of(problems[label]))
-    return _board(dataset.name, dataset.meta["experiment"]["description"], "benchmark",
+    return make(dataset.name, dataset.meta["experiment"]["description"], "benchmark",
                   "mean best value per problem", means, groups)
 
 
-def trajectory_board(dataset: trajectory_canonical.Dataset) -> Board:
-    """The leaderboard of a trajectory experiment's dataset."""
-    ok = dataset.ok()
-    cost = pd.DataFrame({"scenario": ok["scenario_label"], "controller": ok["label"],
-                         "objective": [s["objective_mean"] for s in ok["summary"]]})
-    table = cost.groupby(["scenario", "controller"], sort=False)["objective"].median().unstack("controller")
-    table = table.reindex(columns=list(dict.fromkeys(ok["label"])))
-    e = dataset.meta["experiment"]
-    return _board(e["name"], e.get("description", ""), "trajectory",
-                  "median over seeds of the mean receding-horizon objective per scenario", table,
-                  {scenario: [scenario] for scenario in table.index})
-
-
 def read(folder: Path) -> Board:
-    """The leaderboard of the canonical data in ``folder`` (either kind, by the format it records)."""
-    if canonical.format_of(folder) == trajectory_canonical.FORMAT:
-        return trajectory_board(trajectory_canonical.read(folder))
+    """The leaderboard of the benchmark canonical data in ``folder``."""
     return benchmark_board(canonical.read(folder))
 
 
-def build(results: Path = RESULTS) -> list[Board]:
-    """Every experiment with canonical data under ``results``, by name."""
+#: The leaderboard reader of each kind of canonical data, by the format its meta.json records. The
+#: trajectory wing adds its own (:data:`harness.trajectory.report.READERS`: the report wing does not
+#: import the trajectory wing).
+READERS = {canonical.FORMAT: read}
+
+
+def build(results: Path = RESULTS, readers=None) -> list[Board]:
+    """Every experiment with canonical data under ``results``, by name, each read by the reader of its
+    format (``readers``, default :data:`READERS`)."""
+    readers = READERS if readers is None else readers
     folders = sorted(p for p in Path(results).iterdir() if (p / "meta.json").is_file())
     if not folders:
         raise canonical.CanonicalError(f"no canonical data under {results} (expected results/NAME/meta.json)")
-    return [read(folder) for folder in folders]
+    boards = []
+    for folder in folders:
+        reader = readers.get(canonical.format_of(folder), read)  # an unknown format: the benchmark reader names it
+        boards.append(reader(folder))
+    return boards
 
 
 # -- the page ------------------------------------------------------------------------------------------

@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.report import figures
+from harness.report import figures, leaderboard
+from harness.trajectory import canonical
 from harness.trajectory.canonical import Dataset
 from harness.trajectory.experiment import TrajectoryExperiment
 from harness.trajectory.summary import holding
@@ -346,3 +347,23 @@ def write(exp: TrajectoryExperiment, dataset: Dataset, out_dir) -> list[Path]:
         if groups:
             paths += scenario_figure(sc.build(), groups, out_dir, sc.label)
     return paths
+
+
+def board(dataset: Dataset) -> leaderboard.Board:
+    """A trajectory experiment on the leaderboard: each controller's median over seeds of its mean
+    receding-horizon objective per scenario (the cost every controller minimises); each scenario is
+    its own group."""
+    ok = dataset.ok()
+    cost = pd.DataFrame({"scenario": ok["scenario_label"], "controller": ok["label"],
+                         "objective": [s["objective_mean"] for s in ok["summary"]]})
+    table = cost.groupby(["scenario", "controller"], sort=False)["objective"].median().unstack("controller")
+    table = table.reindex(columns=list(dict.fromkeys(ok["label"])))
+    e = dataset.meta["experiment"]
+    return leaderboard.make(e["name"], e.get("description", ""), "trajectory",
+                            "median over seeds of the mean receding-horizon objective per scenario", table,
+                            {scenario: [scenario] for scenario in table.index})
+
+
+#: The leaderboard's readers of both kinds of canonical data (``beetlebench leaderboard``).
+READERS = {**leaderboard.READERS, canonical.FORMAT: lambda folder: board(canonical.read(folder))}
+
