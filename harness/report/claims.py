@@ -30,7 +30,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from harness.report import agreement, canonical, stats, tables
+from harness.report import agreement, canonical, leaderboard, stats, tables
 from harness.report.render import Heading, Report, Table, Text
 
 EXPERIMENTS = ("paper-table2", "paper-table3", "aedbo-readings", "shifted", "bbob-quick")
@@ -173,9 +173,8 @@ def magnitudes(ev: Evidence, label: str, functions: list[str], what: str, where:
 
 
 def _means(dataset: canonical.Dataset) -> pd.DataFrame:
-    summary = tables.summarise(dataset.runs)
-    return tables.mean_table(summary, dataset.functions, [a for a in dataset.algorithms
-                                                          if a in set(dataset.ok()["algorithm"])])
+    """Function x algorithm: the mean best values the leaderboard and the report rank."""
+    return leaderboard.benchmark_board(dataset).values
 
 
 def _place(means: pd.DataFrame, label: str) -> tuple[int, float]:
