@@ -75,9 +75,9 @@ Deliberate choices (the paper leaves them open), each exposed as a parameter:
   The mutant is clamped to the box before it is evaluated.
 - ``mutation_variates``: Eq. (72) does not say whether Cauchy(0, σ²) and
   Gauss(0, σ²) are drawn per coordinate or once per mutation. ``"coordinate"``
-  (default) draws D of each, the reading of a vector equation whose terms are
-  vectors (and of the Cauchy-Gaussian mutations of the same lineage, e.g.
-  ``X .* (1 + trnd(1, 1, dim))`` style per-coordinate noise). ``"shared"`` draws
+  (default) draws D of each: the equation updates a vector, and a mutation
+  that perturbs each coordinate on its own is what its stated aim (escaping
+  local optima around X^b) needs. ``"shared"`` draws
   one of each and scales the whole best vector by one random factor: what
   MATLAB's ``randn`` without arguments, or ``tan(pi*(rand-0.5))`` on a scalar,
   gives. It is a jump along the ray from the origin through X^b, so it favours
