@@ -19,11 +19,13 @@ import sys
 import time
 from pathlib import Path
 
+import pandas as pd
+
 import optimizers
 import problems
 from harness import bench, report
 from harness.report import canonical, claims, coco, export, iohprofiler, leaderboard, render
-from harness.run import execute, executors, numerics
+from harness.run import execute, executors, numerics, progress
 from harness.run import experiment as experiments
 from harness.run.numerics import NumericsError
 from harness.run.store import DEFAULT_PATH, Store, StoreError
@@ -57,8 +59,11 @@ BENCHMARK_REPORT_ONLY = {"reference": "--reference", "against": "--against", "io
 
 
 def main(argv=None) -> int:
-    parser = _parser()
-    args = parser.parse_args(argv)
+    return _call(_parser().parse_args(argv))
+
+
+def _call(args) -> int:
+    """``args.command(args)``, with bad input as one line and exit code 2, and Ctrl-C as exit code 130."""
     try:
         return args.command(args)
     except USER_ERRORS as exc:
@@ -372,7 +377,7 @@ def cmd_run(args) -> int:
             print(f"beetlebench: missing (not registered, reported as missing): {names}; "
                   f"available: {', '.join(optimizers.available())}", file=sys.stderr)
         summary = execute.run(exp, store, executor=executor, batch_size=args.batch_size or BATCH_SIZE["benchmark"],
-                              progress=not args.no_progress)
+                              progress=_progress(args))
     return _print_summary(summary)
 
 
@@ -388,7 +393,7 @@ def cmd_trajectory(args) -> int:
             print(f"beetlebench: missing (not registered): {', '.join(c.label for c in exp.missing)}", file=sys.stderr)
         summary = trajectory_execute.run(exp, runs, workers=args.workers,
                                          batch_size=args.batch_size or BATCH_SIZE["trajectory"],
-                                         progress=not args.no_progress)
+                                         progress=_progress(args))
         table = trajectory_report.summary_table(trajectory_canonical.collect(exp, runs))
     status = _print_summary(summary)
     for sc in exp.scenarios:
@@ -455,21 +460,60 @@ def _write_canonical(args, name: str, dataset, origin: str, write) -> None:
 
 
 def cmd_reproduce(args) -> int:
-    """``run`` then ``report`` for each of the paper's experiments: Tables 2 and 3, then Figs 10-13."""
+    """``run`` then ``report`` for each of the paper's experiments: Tables 2 and 3, then Figs 10-13, with an
+    overall progress line above the parts' bars, and the time of each part at the end."""
     common = ["--store", str(args.store), *(["--workers", str(args.workers)] if args.workers else []),
               *(["--batch-size", str(args.batch_size)] if args.batch_size else [])]
+    overall = None if args.no_progress else progress.Overall(_reproduce_parts(args))
     status, times = 0, []
-    for name in PAPER_EXPERIMENTS:
-        start = time.perf_counter()
-        status = max(status, main(["run", name, *common, *(["--no-progress"] if args.no_progress else [])]))
-        ran = time.perf_counter() - start
-        status = max(status, main(["report", name, "--store", str(args.store)]))
-        times.append((name, ran, time.perf_counter() - start - ran))
+    try:
+        for name in PAPER_EXPERIMENTS:
+            start = time.perf_counter()
+            run_args = _parser().parse_args(["run", name, *common, *(["--no-progress"] if args.no_progress else [])])
+            run_args.overall = overall
+            status = max(status, _call(run_args))
+            ran = time.perf_counter() - start
+            status = max(status, main(["report", name, "--store", str(args.store)]))
+            times.append((name, ran, time.perf_counter() - start - ran))
+    finally:
+        if overall is not None:
+            overall.close()
     print("\nreproduce: the time of each part (run + report)")
     for name, ran, reported in times:
         print(f"  {name:<20} {ran:8.1f} s + {reported:6.1f} s")
     print(f"  {'total':<20} {sum(t[1] + t[2] for t in times):8.1f} s")
     return status
+
+
+def _reproduce_parts(args) -> list[progress.Part]:
+    """Each paper experiment's runs still to do in the store, and their expected seconds from the mean
+    wall time of its committed runs (``results/NAME/runs.csv``) on this many workers."""
+    workers = args.workers or os.cpu_count() or 1
+    parts = []
+    with _open_store(args.store) as store:
+        for name in PAPER_EXPERIMENTS:
+            if experiments.kind(name) == "trajectory":
+                keys = [run[3] for run in trajectory_experiments.all_runs(trajectory_experiments.load(name))]
+                todo = len(keys) - len(TrajectoryStore(store).done(keys))
+            else:
+                keys = execute.all_keys(experiments.load(name))
+                todo = len(keys) - len(store.done(keys))
+            parts.append(progress.Part(name, todo, progress.expected_seconds(todo, _mean_wall(name), workers)))
+    return parts
+
+
+def _mean_wall(name: str) -> float | None:
+    """The mean wall time per run of experiment ``name``'s committed canonical data (None without them)."""
+    path = canonical.DEFAULT_ROOT / name / "runs.csv"
+    if not path.is_file():
+        return None
+    wall = pd.read_csv(path, usecols=["wall_s"])["wall_s"]
+    return float(wall.mean()) if wall.notna().any() else None
+
+
+def _progress(args):
+    """What a run shows: the reproduce line this run is a part of, else its own bar unless --no-progress."""
+    return getattr(args, "overall", None) or not args.no_progress
 
 
 def cmd_leaderboard(args) -> int:

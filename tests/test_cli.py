@@ -286,8 +286,10 @@ def test_ctrl_c_stops_quietly_and_keeps_what_was_committed(tmp_path):
 def test_reproduce_runs_and_reports_each_part_and_prints_its_times(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(harness.cli, "PAPER_EXPERIMENTS", ("smoke",))
     monkeypatch.chdir(tmp_path)
-    assert main(["reproduce", "--store", str(tmp_path / "s.sqlite"), "--workers", "1", "--no-progress"]) == 0
-    out = capsys.readouterr().out
+    assert main(["reproduce", "--store", str(tmp_path / "s.sqlite"), "--workers", "1"]) == 0
+    captured = capsys.readouterr()
+    out = captured.out
+    assert "reproduce: " in captured.err and "part 1/1 smoke" in captured.err  # the overall line above the bar
     assert (tmp_path / "reports" / "smoke" / "index.md").is_file()
     times = out[out.index("reproduce: the time of each part"):].splitlines()
     assert times[1].split()[0] == "smoke" and times[2].split()[0] == "total"

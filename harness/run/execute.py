@@ -12,12 +12,12 @@ import dataclasses
 import datetime
 import functools
 import platform
-import sys
 import time
 import traceback
 from importlib import metadata
 
 from harness.run import executors, numerics
+from harness.run.progress import progress_bar
 from harness.run.experiment import AlgorithmSpec, Experiment, ProblemSpec, run_key, run_spec
 from harness.run.loop import minimize
 
@@ -137,12 +137,13 @@ def execute(task: Task) -> list[dict]:
 
 
 def run(exp: Experiment, store, *, executor=None, workers: int | None = None, batch_size: int = 50,
-        progress: bool = True) -> Summary:
+        progress=True) -> Summary:
     """Run every run of ``exp`` not yet in ``store``; commit each task's records as it finishes.
 
     ``executor`` is one of :mod:`harness.run.executors` (default: a local process pool
     of ``workers`` processes, or this process for one worker). Only this process
-    writes to the store.
+    writes to the store. ``progress``: a bar (True), none (False), or the
+    :class:`~harness.run.progress.Overall` line this experiment is a part of.
     """
     start = time.perf_counter()
     keys = all_keys(exp)
@@ -153,7 +154,7 @@ def run(exp: Experiment, store, *, executor=None, workers: int | None = None, ba
 
 
 def drive(tasks, execute_task, failed, store, summary: Summary, *, name: str, executor=None,
-          workers: int | None = None, progress: bool = True, start: float | None = None) -> Summary:
+          workers: int | None = None, progress=True, start: float | None = None) -> Summary:
     """Execute ``tasks`` and commit each one's records (``execute_task(task)``) to ``store`` as it finishes.
 
     A task whose worker was lost is recorded with ``failed(task, error)``; ``summary`` tallies what was
@@ -174,21 +175,3 @@ def drive(tasks, execute_task, failed, store, summary: Summary, *, name: str, ex
         bar.close()
         summary.wall_s = time.perf_counter() - start
     return summary
-
-
-class _NoBar:
-    def update(self, n):
-        pass
-
-    def close(self):
-        pass
-
-
-def progress_bar(total: int, name: str, enabled: bool):
-    if not enabled or total == 0:
-        return _NoBar()
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=name, unit="run", file=sys.stderr, dynamic_ncols=True, smoothing=0.05)
-
-

@@ -85,11 +85,12 @@ def failed_records(task: Task, error: str) -> list[dict]:
 
 
 def run(exp: TrajectoryExperiment, store, *, executor=None, workers: int | None = None, batch_size: int = 20,
-        progress: bool = True) -> Summary:
+        progress=True) -> Summary:
     """Run every closed loop of ``exp`` not yet in ``store`` (a TrajectoryStore); commit as they finish.
 
     ``executor`` is one of :mod:`harness.run.executors` (default: a local process pool of ``workers``
-    spawned processes, or this process for one worker).
+    spawned processes, or this process for one worker). ``progress`` as for
+    :func:`harness.run.execute.run`.
     """
     start = time.perf_counter()
     keys = [run[3] for run in all_runs(exp)]
