@@ -41,9 +41,12 @@ NOT_REPRODUCED = "not reproduced"
 
 @dataclasses.dataclass(frozen=True)
 class Evidence:
-    """The canonical datasets the claims are decided on, by experiment name."""
+    """The canonical datasets the claims are decided on, by experiment name, with what every claim reads
+    of them computed once: each experiment's +/=/− against DBO and its function x algorithm means."""
 
     datasets: dict[str, canonical.Dataset]
+    tallies: dict[str, pd.DataFrame]  # algorithm -> +, =, − against DBO (the report's tests)
+    means: dict[str, pd.DataFrame]  # function x algorithm mean best values (what the leaderboard ranks)
 
     @classmethod
     def read(cls, results: Path = canonical.DEFAULT_ROOT) -> "Evidence":
@@ -52,12 +55,14 @@ class Evidence:
             raise canonical.CanonicalError(f"the claims need the canonical data of {', '.join(missing)} under "
                                            f"{results}: run and report them first (`beetlebench run NAME`, "
                                            "`beetlebench report NAME --canonical`)")
-        return cls({n: canonical.read(Path(results) / n) for n in EXPERIMENTS})
+        datasets = {n: canonical.read(Path(results) / n) for n in EXPERIMENTS}
+        return cls(datasets,
+                   {n: stats.tally(stats.against_reference(ds.ok(), "DBO")) for n, ds in datasets.items()},
+                   {n: leaderboard.benchmark_board(ds).values for n, ds in datasets.items()})
 
     def versus_dbo(self, name: str) -> pd.DataFrame:
         """``algorithm -> +, =, −`` against DBO in experiment ``name`` (the report's tests)."""
-        ok = self.datasets[name].ok()
-        return stats.tally(stats.against_reference(ok, "DBO"))
+        return self.tallies[name]
 
     def readings(self, name: str, of: str) -> list[str]:
         """The labels of experiment ``name`` that read the paper's ``of`` (its entry's ``paper``), ``of`` first."""
@@ -122,16 +127,15 @@ def better_than_dbo(ev: Evidence, label: str, paper_experiment: str) -> Line:
 
 def ranks_first(ev: Evidence) -> Line:
     """AEDBO has the lowest Friedman mean rank among the Table 2 algorithms (Figs. 7 and 9)."""
-    table2 = ev.datasets["paper-table2"]
-    means = _means(table2)
+    means = ev.means["paper-table2"]
     place, rank = _place(means, "AEDBO")
     readings = [r for r in ev.readings("aedbo-readings", "AEDBO") if r != "AEDBO"]
-    rmeans = _means(ev.datasets["aedbo-readings"])
+    rmeans = ev.means["aedbo-readings"]
     swapped = {}
     for r in readings:  # the reading in AEDBO's column of Table 2: same seeds, population, iterations
         swapped[r] = _place(means.assign(AEDBO=rmeans[r].reindex(means.index)), "AEDBO")
     holding = [r for r, (p, _) in swapped.items() if p == 1]
-    bbob = _means(ev.datasets["bbob-quick"])
+    bbob = ev.means["bbob-quick"]
     rivals = [a for a in means.columns if a != "AEDBO"]  # the Table 2 algorithms, one AEDBO reading at a time
     off = {r: _place(bbob[rivals + [r]], r) for r in ev.readings("bbob-quick", "AEDBO")}
     return Line(
@@ -153,15 +157,15 @@ def magnitudes(ev: Evidence, label: str, functions: list[str], what: str, where:
     published = published[published["algorithm"] == label].set_index("function")
     optima = {p["label"]: p["optimum"] for p in ev.datasets[name].meta["problems"]}
 
-    def agreeing(dataset, column) -> int:
-        means = dataset.ok().groupby(["algorithm", "function"])["best_f"].mean()
-        return sum(agreement.agrees(means[column, f], published.at[f, "mean"], published.at[f, "std"], optima[f])[0]
+    def agreeing(experiment, column) -> int:
+        means = ev.means[experiment][column]
+        return sum(agreement.agrees(means[f], published.at[f, "mean"], published.at[f, "std"], optima[f])[0]
                    for f in functions)
 
     n = len(functions)
-    default = agreeing(ev.datasets[name], label)
+    default = agreeing(name, label)
     readings = [r for r in ev.readings("aedbo-readings", label) if r != label]
-    counts = {r: agreeing(ev.datasets["aedbo-readings"], r) for r in readings}
+    counts = {r: agreeing("aedbo-readings", r) for r in readings}
     holding = [r for r, c in counts.items() if c > n / 2]
     return Line(
         claim=f"{label}'s {what}", where=where,
@@ -170,11 +174,6 @@ def magnitudes(ev: Evidence, label: str, functions: list[str], what: str, where:
         off_origin="no published cells; see the first claim for these readings off the origin and the diagonal",
         verdict=_verdict(default > n / 2, holding, []),
     )
-
-
-def _means(dataset: canonical.Dataset) -> pd.DataFrame:
-    """Function x algorithm: the mean best values the leaderboard and the report rank."""
-    return leaderboard.benchmark_board(dataset).values
 
 
 def _place(means: pd.DataFrame, label: str) -> tuple[int, float]:

@@ -144,12 +144,13 @@ def _agreement_per_reading(a: Analysis) -> list:
     readings = a.dataset.readings
     if len(names) < 2 and all(label == column for label, column in readings.items()):
         return []
+    per_table = [verdicts(a, tables.published(name, readings)) for name in names]
     rows = {}
     for label in a.algorithms:
         cells = [readings[label]]
-        for name in names:
-            mine = verdicts(a, tables.published(name, {label: readings[label]}))
-            cells.append(f"{sum(mine.values())}/{len(mine)}" if mine else tables.MISSING)
+        for cells_of_table in per_table:
+            mine = [ok for (_, alg), ok in cells_of_table.items() if alg == label]
+            cells.append(f"{sum(mine)}/{len(mine)}" if mine else tables.MISSING)
         rows[label] = cells
     frame = pd.DataFrame.from_dict(rows, orient="index", columns=["reads"] + [n.removesuffix(".csv") for n in names])
     frame.index.name = "algorithm"

@@ -55,7 +55,11 @@ def reference_table(name: str | None) -> pd.DataFrame:
     """A published table shipped with the package (function, algorithm, mean, std)."""
     if not name:
         return pd.DataFrame(columns=["function", "algorithm", "mean", "std"])
-    with (resources.files("harness.report") / "data" / name).open() as fh:
+    data = resources.files("harness.report") / "data"
+    if not (data / name).is_file():
+        shipped = sorted(p.name for p in data.iterdir() if p.name.endswith(".csv"))
+        raise LookupError(f"unknown reference table {name!r}; shipped: {', '.join(shipped)}")
+    with (data / name).open() as fh:
         return pd.read_csv(fh)
 
 

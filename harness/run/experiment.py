@@ -288,17 +288,13 @@ def _build(data: dict, text: str, origin: str) -> Experiment:
 
 
 def _check_reference(reference, origin) -> None:
-    """Each published table ``reference`` names is shipped in harness/report/data."""
+    """``reference`` is a published table's file name or a list of them (which are shipped is the report's
+    concern: :func:`harness.report.tables.reference_table`)."""
     if reference is None:
         return
     names = [reference] if isinstance(reference, str) else reference
     if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
         raise ExperimentError(f"{origin}: reference is a table's file name or a list of them, got {reference!r}")
-    shipped = {p.name for p in (resources.files("harness.report") / "data").iterdir() if p.name.endswith(".csv")}
-    unknown = [n for n in names if n not in shipped]
-    if unknown:
-        raise ExperimentError(f"{origin}: unknown reference table(s) {', '.join(unknown)}; shipped: "
-                              f"{', '.join(sorted(shipped))}")
 
 
 def _as_list(value, key):

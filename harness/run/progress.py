@@ -79,7 +79,7 @@ class Overall:
 
     def part(self, total: int, name: str):
         """The bar of the next part (named ``name``, ``total`` runs to do), which also moves this line."""
-        self.index = next((i for i, p in enumerate(self.parts) if p.name == name and i > self.index), self.index + 1)
+        self.index += 1  # the parts run in their order, each through one bar
         self._show()
         return _PartBar(self, progress_bar(total, name, True))
 
