@@ -48,7 +48,7 @@ Start with `beetlebench reproduce` (the AEDBO paper's experiments), `beetlebench
 `beetlebench run smoke`. `beetlebench COMMAND --help` shows a command's options."""
 
 PAPER_EXPERIMENTS = ("paper-table2", "paper-table3", "paper-trajectory")
-BATCH_SIZE = {"benchmark": 50, "trajectory": 20}  # seeds per task; a trajectory batch runs in lockstep
+BATCH_SIZE = {"benchmark": 100, "trajectory": 20}  # seeds per task; a trajectory batch runs in lockstep
 
 # Options that belong to one kind of experiment (dest -> flag); given for the other kind, they are an error.
 TRAJECTORY_ONLY = {"controllers": "--controllers", "duration": "--duration", "iterations": "--iterations",
@@ -132,7 +132,7 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("reproduce", help="the paper's experiments (Tables 2 and 3, Figs 10-13) and their reports, "
                        "resumable")
     p.add_argument("--workers", type=int, help="worker processes (default: all cores)")
-    p.add_argument("--batch-size", type=int, help="seeds per task (default 50; 20 for closed loops)")
+    p.add_argument("--batch-size", type=int, help="seeds per task (default 100; 20 for closed loops)")
     _store_option(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(command=cmd_reproduce)
@@ -191,7 +191,7 @@ def _store_option(p) -> None:
 def _run_options(p) -> None:
     p.add_argument("--seeds", help="override the seeds: 0..99, 3,5,8 or 17")
     p.add_argument("--workers", type=int, help="worker processes (default: all cores)")
-    p.add_argument("--batch-size", type=int, help="seeds per task (default 50; 20 for closed loops, in lockstep)")
+    p.add_argument("--batch-size", type=int, help="seeds per task (default 100; 20 for closed loops, in lockstep)")
     _store_option(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 

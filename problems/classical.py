@@ -26,7 +26,9 @@ f14   Shekel 7           4   [0, 10]             same                   -10.4029
 f15   Shekel 10          4   [0, 10]             same                   -10.536409816692043
 ====  =================  ==  ==================  =====================  =========================
 
-f1-f7 accept any D >= 1; f8-f15 are defined only for the D shown.  The different domains of f8 and
+f1-f7 accept any D >= 1; f8-f15 are defined only for the D shown, and are registered with their
+compiled twins (:mod:`problems.classical_kernels`: the same bits, without NumPy's per-call cost on
+the few points an optimizer evaluates at a time).  The different domains of f8 and
 f10 do not move their minima (f10 >= 3 on all of R^2, with equality only at (0, -1)).
 
 The optima and minimisers were computed once, offline: multi-start L-BFGS-B over the box, then a
@@ -44,10 +46,9 @@ Constant variants (see Surjanovic & Bingham's SFU library for the alternatives):
 
 from __future__ import annotations
 
-from functools import partial
-
 import numpy as np
 
+from . import classical_kernels as kernels
 from .base import Function, frozen_array
 from .registry import register
 
@@ -310,7 +311,7 @@ _scalable("f7", griewank, "Griewank", 600.0)
 
 _fixed(
     "f8",
-    shekel_foxholes,
+    kernels.foxholes(FOXHOLES_A, FOXHOLES_J),
     "Shekel's foxholes",
     -65.53,
     65.53,
@@ -319,17 +320,17 @@ _fixed(
 )
 _fixed(
     "f9",
-    kowalik,
+    kernels.kowalik(KOWALIK_A, KOWALIK_B),
     "Kowalik",
     -5.0,
     5.0,
     3.0748598780560606e-4,
     [0.1928334529825086, 0.19083623878262915, 0.12311729627785713, 0.13576598998153702],
 )
-_fixed("f10", goldstein_price, "Goldstein-Price", -5.0, 5.0, 3.0, [0.0, -1.0])
+_fixed("f10", kernels.goldstein_price(), "Goldstein-Price", -5.0, 5.0, 3.0, [0.0, -1.0])
 _fixed(
     "f11",
-    partial(hartman, c=HARTMAN_C, a=HARTMAN3_A, p=HARTMAN3_P),
+    kernels.hartman(HARTMAN_C, HARTMAN3_A, HARTMAN3_P),
     "Hartman 3",
     0.0,
     1.0,
@@ -339,7 +340,7 @@ _fixed(
 )
 _fixed(
     "f12",
-    partial(hartman, c=HARTMAN_C, a=HARTMAN6_A, p=HARTMAN6_P),
+    kernels.hartman(HARTMAN_C, HARTMAN6_A, HARTMAN6_P),
     "Hartman 6",
     0.0,
     1.0,
@@ -350,7 +351,7 @@ _fixed(
 )
 _fixed(
     "f12-authors",
-    partial(hartman, c=HARTMAN_C, a=HARTMAN6_A, p=HARTMAN6_P_AUTHORS),
+    kernels.hartman(HARTMAN_C, HARTMAN6_A, HARTMAN6_P_AUTHORS),
     "Hartman 6 (p[3,2] = 0.1415)",
     0.0,
     1.0,
@@ -363,7 +364,7 @@ _fixed(
 )
 _fixed(
     "f13",
-    partial(shekel, m=5),
+    kernels.shekel(SHEKEL_A, SHEKEL_C, 5),
     "Shekel 5",
     0.0,
     10.0,
@@ -372,7 +373,7 @@ _fixed(
 )
 _fixed(
     "f14",
-    partial(shekel, m=7),
+    kernels.shekel(SHEKEL_A, SHEKEL_C, 7),
     "Shekel 7",
     0.0,
     10.0,
@@ -381,7 +382,7 @@ _fixed(
 )
 _fixed(
     "f15",
-    partial(shekel, m=10),
+    kernels.shekel(SHEKEL_A, SHEKEL_C, 10),
     "Shekel 10",
     0.0,
     10.0,

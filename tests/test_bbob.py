@@ -215,18 +215,6 @@ def test_a_whole_function_kernel_gives_its_cores_bits(f):
             np.testing.assert_array_equal(functions.WHOLE[f](X[:, :count].copy(), constants)[0], values[:, :count])
 
 
-def test_numpy_order_sums_are_ndarray_sums():
-    rng = np.random.default_rng(3)
-    for n in range(1, kernels.NUMPY_SUM_MAX + 1):
-        rows = rng.normal(size=(20, n)) * np.exp(rng.uniform(-30, 30, (20, n)))
-        rows[0] = -0.0
-        sums = rows.sum(axis=-1)
-        flat = rows.reshape(-1)
-        for r in range(len(rows)):
-            assert kernels._nb_numpy_sum(flat, r * n, n) == sums[r], (n, r)
-        assert math.copysign(1.0, kernels._nb_numpy_sum(flat, 0, n)) == math.copysign(1.0, sums[0])
-
-
 def _awkward(rng, n=4000):
     """Ordinary values, and the ones the fast paths hand to libm: 0, -0, subnormals, huge, inf, NaN."""
     special = [0.0, -0.0, 5e-324, -1e-310, 2.2250738585072014e-308, 1e-60, 1e4, 1.0001e4, 1e50, 1e60, 1e8, -1e9,

@@ -68,7 +68,7 @@ class Summary:
         return text
 
 
-def plan(exp: Experiment, done: set[str] | None = None, batch_size: int = 50) -> tuple[list[Task], int]:
+def plan(exp: Experiment, done: set[str] | None = None, batch_size: int = 100) -> tuple[list[Task], int]:
     """Tasks for the runs of ``exp`` whose keys are not in ``done``, and how many were skipped."""
     tasks, skipped = [], 0
     done = done or set()
@@ -136,7 +136,7 @@ def execute(task: Task) -> list[dict]:
     ]
 
 
-def run(exp: Experiment, store, *, executor=None, workers: int | None = None, batch_size: int = 50,
+def run(exp: Experiment, store, *, executor=None, workers: int | None = None, batch_size: int = 100,
         progress=True) -> Summary:
     """Run every run of ``exp`` not yet in ``store``; commit each task's records as it finishes.
 

@@ -103,7 +103,7 @@ class Plan:
     r3: np.ndarray
     r4: np.ndarray
     J: np.ndarray
-    jump: np.ndarray  # S ∘ LF(D), Eq. (8)
+    jump: np.ndarray  # S ∘ LF(D), Eq. (8), for the diving hawks (0 for the others)
 
     def hawk(self, i: int) -> "Plan":
         """The plan of hawk i alone (a hawk axis of length 1)."""
@@ -264,9 +264,11 @@ class HHO(Optimizer):
         r1, r2, r3, r4, r = (ctx.rng.random(N, 1) for _ in range(5))
         J = 2 * (1 - ctx.rng.random(N, 1))
         S, u, v = ctx.rng.random(N, D), ctx.rng.normal(N, D), ctx.rng.normal(N, D)
-        jump = levy_flight(u, v, self.beta, self.levy_scale)
-        np.multiply(S, jump, out=jump)
-        return Plan(E=E, far=np.abs(E) >= 1, near=np.abs(E) < 0.5, family=q < 0.5, still=r >= 0.5, k=k,
+        far, still = np.abs(E) >= 1, r >= 0.5
+        diving = (~far & ~still)[..., 0]
+        jump = np.zeros_like(S)  # S ∘ LF is read by the diving hawks alone: its pow is computed for them
+        jump[diving] = S[diving] * levy_flight(u[diving], v[diving], self.beta, self.levy_scale)
+        return Plan(E=E, far=far, near=np.abs(E) < 0.5, family=q < 0.5, still=still, k=k,
                     r1=r1, r2=r2, r3=r3, r4=r4, J=J, jump=jump)
 
     def move(self, ctx, X, fX, X_rand, mean, rabbit: Leader, p: Plan):

@@ -45,6 +45,8 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
+from problems.numpy_order import NUMPY_SUM_MAX, numpy_sum
+
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
 _inline = numba.njit(inline="always", error_model="numpy")
 
@@ -78,7 +80,6 @@ TASY_RANGE = (SMALLEST_NORMAL, 20.0)  # x > 0; beyond 20 the power grows so fast
 #                                       last digits move f17's and f18's sines: there COCO's own pow is used
 POWER_RANGE = (1e-50, 1e10)  # x: |e log(x)| < 691 for |e| <= 6; beyond 1e10 the last digits of t^0.1 would move
 #                             f17's and f18's sin(50 t^0.1): there COCO's own pow is used
-NUMPY_SUM_MAX = 128  # NumPy's pairwise_sum splits longer rows in halves (PW_BLOCKSIZE)
 WEIERSTRASS_A = 0.5 ** np.arange(12.0)  # f_weierstrass.c: a_k = 0.5^k, b_k = 3^k, k = 0..11
 WEIERSTRASS_B = 3.0 ** np.arange(12.0)
 
@@ -510,36 +511,6 @@ def _nb_affine(mt, src, first, count, shift, offset, out):
             p += 1
 
 
-@_jit
-def _nb_numpy_sum(a, lo, n):
-    """A row's sum as ``ndarray.sum(axis=-1)`` adds it, for n <= 128 (:data:`NUMPY_SUM_MAX`): 0 plus NumPy's
-    pairwise_sum (loops_utils.h), which adds in order below 8 entries, and else in eight interleaved partial
-    sums, combined as ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7)), then the last n mod 8 entries in order."""
-    if n < 8:
-        res = 0.0
-        for i in range(n):
-            res += a[lo + i]
-        return 0.0 + res
-    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
-    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
-    i = 8
-    while i < n - n % 8:
-        r0 += a[lo + i]
-        r1 += a[lo + i + 1]
-        r2 += a[lo + i + 2]
-        r3 += a[lo + i + 3]
-        r4 += a[lo + i + 4]
-        r5 += a[lo + i + 5]
-        r6 += a[lo + i + 6]
-        r7 += a[lo + i + 7]
-        i += 8
-    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-    while i < n:
-        res += a[lo + i]
-        i += 1
-    return 0.0 + res
-
-
 @_inline
 def _nb_penalty(x, lo, n):
     """f_pen of a row: sum_i max(0, |x_i| - 5)^2, in order (transform_obj_penalize.c)."""
@@ -846,7 +817,7 @@ def _compiled_gallagher(t, centres, scales, log_heights, heights, fac):
 # :data:`BLOCK_FLOATS` floats) with the steps above: the same IEEE operations in the same order as
 # the function's core in :mod:`problems.bbob.functions`, so the same bits (``tests/test_bbob.py``
 # checks each against its core on the NumPy path). Sums the cores leave to ``ndarray.sum`` are added
-# as NumPy adds them (:func:`_nb_numpy_sum`), so the kernels serve D <= :data:`WHOLE_MAX_DIM`.
+# as NumPy adds them (:func:`numpy_sum`), so the kernels serve D <= :data:`WHOLE_MAX_DIM`.
 #
 # Only the fast arithmetic is here. A kernel marks in ``outside`` (R, P) the points of each block in
 # which an entry left one of its fast ranges; :func:`problems.bbob.functions.delta` recomputes them,
@@ -937,7 +908,7 @@ def _rastrigin_block(z, count, dim, cosines, squares, out, r, first):
     for e in range(count * dim):
         squares[e] = z[e] * z[e]
     for p in range(count):
-        out[r, first + p] = 10.0 * (dim - _nb_numpy_sum(cosines, p * dim, dim)) + _nb_numpy_sum(squares, p * dim, dim)
+        out[r, first + p] = 10.0 * (dim - numpy_sum(cosines, p * dim, dim)) + numpy_sum(squares, p * dim, dim)
     return outside
 
 
@@ -1018,7 +989,7 @@ def _whole_linear_slope(x, best, slopes, out, outside):
             for i in range(dim):
                 s, v = slopes[r, i], x[r, p, i]
                 terms[i] = 5.0 * abs(s) - s * v if v * best[r, i] < 25.0 else 0.0
-            out[r, p] = _nb_numpy_sum(terms, 0, dim)
+            out[r, p] = numpy_sum(terms, 0, dim)
             outside[r, p] = False
 
 
@@ -1129,7 +1100,7 @@ def _whole_different_powers(x, rt, shift, e, out, outside):
                 flat[k] = abs(flat[k])
             bad = _nb_power_block(flat, e, n * dim, powers)
             for p in range(n):
-                out[r, first + p] = math.sqrt(_nb_numpy_sum(powers, p * dim, dim))
+                out[r, first + p] = math.sqrt(numpy_sum(powers, p * dim, dim))
             _mark(outside, r, first, n, bad)
 
 
@@ -1168,7 +1139,7 @@ def _whole_weierstrass(x, rt, shift, mt, f0, out, penalty, outside):
             _nb_affine(mt[r], y, 0, n, zero, zero, z)
             bad = _nb_weierstrass_block(z.reshape(count * dim), n * dim, u, s)
             for p in range(n):
-                out[r, first + p] = _nb_numpy_sum(s, p * dim, dim) / dim - f0
+                out[r, first + p] = numpy_sum(s, p * dim, dim) / dim - f0
                 penalty[r, first + p] = 10.0 / dim * _penalty(x[r, first + p])
             _mark(outside, r, first, n, bad)
 
@@ -1199,7 +1170,7 @@ def _whole_schaffers(x, rt, shift, c, mt, out, outside):
             for e in range(n * pairs):
                 terms[e] = math.sqrt(math.sqrt(t[e])) * (1.0 + sines[e] * sines[e])
             for p in range(n):
-                mean = _nb_numpy_sum(terms, p * pairs, pairs) / (dim - 1.0)
+                mean = numpy_sum(terms, p * pairs, pairs) / (dim - 1.0)
                 out[r, first + p] = mean * mean
             _add_penalty(x, r, first, n, 10.0, out)
             _mark(outside, r, first, n, bad)
@@ -1229,7 +1200,7 @@ def _whole_griewank_rosenbrock(x, mt, out, outside):
             for e in range(n * pairs):
                 terms[e] = terms[e] / 4000.0 - cosines[e]
             for p in range(n):
-                out[r, first + p] = 10.0 + 10.0 * _nb_numpy_sum(terms, p * pairs, pairs) / (dim - 1.0)
+                out[r, first + p] = 10.0 + 10.0 * numpy_sum(terms, p * pairs, pairs) / (dim - 1.0)
             _mark(outside, r, first, n, bad)
 
 
@@ -1257,8 +1228,8 @@ def _whole_schwefel(x, sign, two_abs, scale, out, outside):
             for k in range(n * dim):
                 terms[k] = z[k] * terms[k]
             for p in range(n):
-                total = _nb_numpy_sum(terms, p * dim, dim)
-                out[r, first + p] = 0.01 * (_nb_numpy_sum(excess, p * dim, dim) + 418.9828872724339 - total / dim)
+                total = numpy_sum(terms, p * dim, dim)
+                out[r, first + p] = 0.01 * (numpy_sum(excess, p * dim, dim) + 418.9828872724339 - total / dim)
             _mark(outside, r, first, n, bad)
 
 
@@ -1306,8 +1277,8 @@ def _whole_lunacek(x, sign, at, qt, mu0, mu1, s, out, outside):
             _nb_affine(qt[r], v, 0, n, zero, zero, z)
             bad = _nb_cos_block(z.reshape(count * dim), n * dim, TWO_PI, cosines)
             for p in range(n):
-                low = _minimum(_nb_numpy_sum(near, p * dim, dim), dim + s * _nb_numpy_sum(far, p * dim, dim))
-                out[r, first + p] = low + 10.0 * (dim - _nb_numpy_sum(cosines, p * dim, dim))
+                low = _minimum(numpy_sum(near, p * dim, dim), dim + s * numpy_sum(far, p * dim, dim))
+                out[r, first + p] = low + 10.0 * (dim - numpy_sum(cosines, p * dim, dim))
             _add_penalty(x, r, first, n, 1e4, out)
             _mark(outside, r, first, n, bad)
 
