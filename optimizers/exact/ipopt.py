@@ -7,6 +7,8 @@ of the problem itself made gradient-friendly with ``problem.smoothed``: ``||e||`
 sqrt(||e||^2 + abs_eps^2) - abs_eps and the hazard barrier continued below s_min (so it is smooth
 and finite everywhere, and no iterate is trapped inside a zone by the barrier's singularity).
 Exact Hessian (IPOPT's limited-memory approximation fails on most steps of this problem), MUMPS.
+The NLP's functions run as compiled C where the machine has a compiler (:mod:`optimizers.exact.codegen`:
+the same bits as CasADi's virtual machine, up to 1.3x faster).
 
 The NLP is built once per problem structure, with the current state, the target and the zones as
 parameters. Each run keeps its previous solution: the next solve starts from it shifted by one
@@ -28,6 +30,7 @@ import time
 
 import numpy as np
 
+from optimizers.exact import codegen
 from optimizers.exact.protocol import ExactController, Plan
 from optimizers.exact.transcription import cached, casadi, rollout
 from optimizers.registry import register
@@ -126,8 +129,12 @@ class IpoptNMPC(ExactController):
             ca = casadi()
             smooth = problem.smoothed(abs_eps=self.abs_eps, distance_eps=self.distance_eps, penalty_floor=self.s_min)
             nlp, (lbw, ubw, lbg, ubg), stage_w, stage_g = _transcribe(smooth, self.s_min)
-            return _NLP(ca.nlpsol("nmpc_cold", "ipopt", nlp, self.options(False)),
-                        ca.nlpsol("nmpc_warm", "ipopt", nlp, self.options(True)), lbw, ubw, lbg, ubg, stage_w, stage_g)
+            cold = ca.nlpsol("nmpc_cold", "ipopt", nlp, self.options(False))
+            compiled = codegen.library(cold, "nmpc")
+            if compiled is not None:  # the same functions as machine code: the same bits, faster
+                nlp, cold = compiled, ca.nlpsol("nmpc_cold", "ipopt", compiled, self.options(False))
+            return _NLP(cold, ca.nlpsol("nmpc_warm", "ipopt", nlp, self.options(True)), lbw, ubw, lbg, ubg,
+                        stage_w, stage_g)
 
         return cached(("ipopt", problem.structure(), self), make)
 
