@@ -156,6 +156,17 @@ def test_paper_trajectory_experiment_loads():
         assert len(c.seeds) == (1 if c.kind == "exact" else 20)
 
 
+def test_paper_trajectory_tasks_run_longest_first():
+    """Lockstep batches before single exact seeds, the postures with zones before those without, every run once."""
+    exp = load("paper-trajectory")
+    tasks, skipped = trajectory_execute.plan(exp, set())
+    kinds = [t.controller.kind for t in tasks]
+    assert skipped == 0 and kinds == sorted(kinds, key=lambda k: k == "exact") and kinds.count("exact") == 8
+    zones = [len(t.scenario.build().hazards) for t in tasks if t.controller.kind != "exact"]
+    assert zones == sorted(zones, reverse=True) and zones[0] > zones[-1]
+    assert sorted(k for t in tasks for k in t.keys) == sorted(run[3] for run in trajectory_execute.all_runs(exp))
+
+
 @pytest.mark.parametrize("change, text", [
     ("horizon = 0", "horizon Np must be an integer >= 1"),
     ('scenarios = ["posture7"]', "unknown scenario"),

@@ -50,7 +50,14 @@ def plan(exp: TrajectoryExperiment, done: set[str], batch_size: int = 20) -> tup
             chunk = todo[i : i + size]
             tasks.append(Task(ctrl, sc, exp.settings, tuple(c[0] for c in chunk), tuple(c[1] for c in chunk),
                               tuple(c[2] for c in chunk)))
-    return tasks, skipped
+    return sorted(tasks, key=_longest_first), skipped
+
+
+def _longest_first(task: Task) -> tuple:
+    """Tasks in the order that keeps every worker busy to the end: the long ones first (a lockstep batch
+    of a metaheuristic before an exact solver's single seed, more seeds before fewer, more zones, whose
+    reference solves take IPOPT more iterations, before fewer), so the short ones fill the tail."""
+    return (task.controller.kind == "exact", -len(task.seeds), -len(task.scenario.build().hazards))
 
 
 def _records(task: Task) -> list[dict]:
