@@ -461,28 +461,66 @@ def _write_canonical(args, name: str, dataset, origin: str, write) -> None:
 
 def cmd_reproduce(args) -> int:
     """``run`` then ``report`` for each of the paper's experiments: Tables 2 and 3, then Figs 10-13, with an
-    overall progress line above the parts' bars, and the time of each part at the end."""
+    overall progress line above the parts' bars, and the time of each part at the end.
+
+    Each part's report is written by a process of its own while the next part runs (a report is one
+    process: alone after the runs it would leave the other cores idle); its output is printed when
+    every part is done.
+    """
     common = ["--store", str(args.store), *(["--workers", str(args.workers)] if args.workers else []),
               *(["--batch-size", str(args.batch_size)] if args.batch_size else [])]
     overall = None if args.no_progress else progress.Overall(_reproduce_parts(args))
-    status, times = 0, []
+    status, times, reports, begin = 0, [], [], time.perf_counter()
     try:
         for name in PAPER_EXPERIMENTS:
             start = time.perf_counter()
             run_args = _parser().parse_args(["run", name, *common, *(["--no-progress"] if args.no_progress else [])])
             run_args.overall = overall
             status = max(status, _call(run_args))
-            ran = time.perf_counter() - start
-            status = max(status, main(["report", name, "--store", str(args.store)]))
-            times.append((name, ran, time.perf_counter() - start - ran))
+            times.append((name, time.perf_counter() - start))
+            reports.append(_Background(["report", name, "--store", str(args.store)]))
     finally:
         if overall is not None:
             overall.close()
-    print("\nreproduce: the time of each part (run + report)")
-    for name, ran, reported in times:
-        print(f"  {name:<20} {ran:8.1f} s + {reported:6.1f} s")
-    print(f"  {'total':<20} {sum(t[1] + t[2] for t in times):8.1f} s")
+        for job in reports:
+            status = max(status, job.wait())
+    for job in reports:
+        print(job.output, end="")
+    print("\nreproduce: the time of each part (its runs; its report, written while the next part ran)")
+    for (name, ran), job in zip(times, reports):
+        print(f"  {name:<20} {ran:8.1f} s   {job.seconds:6.1f} s")
+    print(f"  {'total':<20} {time.perf_counter() - begin:8.1f} s")
     return status
+
+
+class _Background:
+    """``beetlebench ARGV`` in a process of its own; its output kept in a file until :meth:`wait`."""
+
+    def __init__(self, argv: list[str]):
+        import subprocess
+        import tempfile
+        import threading
+
+        self._log = tempfile.TemporaryFile(mode="w+")
+        self._start = time.perf_counter()
+        self._proc = subprocess.Popen([sys.executable, "-m", "harness.cli", *argv], stdout=self._log,
+                                      stderr=subprocess.STDOUT, text=True)
+        self._ended = threading.Thread(target=self._watch, daemon=True)
+        self._ended.start()
+        self.seconds, self.output = float("nan"), ""
+
+    def _watch(self) -> None:
+        self._proc.wait()
+        self.seconds = time.perf_counter() - self._start
+
+    def wait(self) -> int:
+        """Its exit status, once it has ended (its output is then in ``output``)."""
+        self._proc.wait()
+        self._ended.join()
+        self._log.seek(0)
+        self.output = self._log.read()
+        self._log.close()
+        return self._proc.returncode
 
 
 def _reproduce_parts(args) -> list[progress.Part]:

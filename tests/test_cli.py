@@ -291,7 +291,9 @@ def test_reproduce_runs_and_reports_each_part_and_prints_its_times(tmp_path, mon
     out = captured.out
     assert "reproduce: " in captured.err and "part 1/1 smoke" in captured.err  # the overall line above the bar
     assert (tmp_path / "reports" / "smoke" / "index.md").is_file()
+    assert "smoke: 96 runs from store" in out  # the report's own line, printed when every part is done
     times = out[out.index("reproduce: the time of each part"):].splitlines()
     assert times[1].split()[0] == "smoke" and times[2].split()[0] == "total"
-    run_s, report_s = float(times[1].split()[1]), float(times[1].split()[4])
-    assert float(times[2].split()[1]) == pytest.approx(run_s + report_s, abs=0.11)
+    run_s, report_s = float(times[1].split()[1]), float(times[1].split()[3])
+    assert run_s > 0 and report_s > 0
+    assert float(times[2].split()[1]) == pytest.approx(run_s + report_s, abs=0.5)  # one part: the report after it
