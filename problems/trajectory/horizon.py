@@ -21,6 +21,9 @@ take ``xp`` and a parameter vector ``p`` (NumPy: ``(R, P)``; CasADi: a symbol of
 the protocol the exact solvers build from (``optimizers.exact.protocol.OptimalControlProblem``).
 Parameter layout: ``[state (5), target position (3), target velocity (3), platform (3), ellipses
 (4 x Ze: cx, cy, ax, ay), rectangles (4 x Zr: cx, cy, half width, half height)]``.
+
+``problem(X)`` under the default error model (Eq. 53) runs a compiled twin of this NumPy cost with
+the same bits (:mod:`problems.trajectory.compiled`); other models evaluate the formulas on NumPy.
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ import dataclasses
 import numpy as np
 
 from problems.base import Problem
+from problems.trajectory import compiled
 from problems.trajectory.errors import ConfigurationError
 from problems.trajectory.hazards import avoidance, ellipse_distance, rectangle_distance
 from problems.trajectory.namespace import NUMPY, casadi_namespace, magnitude
@@ -254,9 +258,15 @@ class HorizonProblem(Problem):
                                "(points are (R, ..., D) with one leading entry per run)")
         X = X.reshape(R, -1, self.dim)
         near = self.in_reach()
-        states = near.rollout(X)
+        if compiled.applies(near, X):
+            return compiled.horizon_cost(near, X, near.parameters()).reshape(lead)
+        return near._evaluate_numpy(X).reshape(lead)
+
+    def _evaluate_numpy(self, X: np.ndarray) -> np.ndarray:
+        """The cost ``(R, N)`` of ``X`` ``(R, N, D)`` on NumPy: the definition the compiled twin reproduces."""
+        states = self.rollout(X)
         stages = np.arange(1, self.horizon + 1, dtype=float)
-        return near.stage_cost(NUMPY, states, stages, near.parameters()).sum(axis=-1).reshape(lead)
+        return self.stage_cost(NUMPY, states, stages, self.parameters()).sum(axis=-1)
 
     # -- measurements at the current state (for the closed loop and the reports) --------------
 
