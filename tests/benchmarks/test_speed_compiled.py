@@ -1,54 +1,112 @@
-"""What the compiled hot spots buy over their NumPy references (pytest-benchmark).
+"""What the compiled hot spots buy over their NumPy (or interpreted) references (pytest-benchmark).
 
-``python -m pytest tests/benchmarks/test_speed_compiled.py``: HHO's in-place sweep
-(``hho_fused``, numba) against :meth:`HHO.in_place_reference` on the same states, and the
-normal-number fill (``harness.run.normals``) against ``Generator.standard_normal``. The compiled side
-is timed by pytest-benchmark; the reference is timed once per round in the (untimed) setup, so
-machine drift hits both; the speed-up goes to ``extra_info``. Each comparison first checks that
-both sides give the same numbers. Nothing asserts on seconds.
+``python -m pytest tests/benchmarks/test_speed_compiled.py``: HHO's in-place sweep (``hho_fused``,
+numba) against :meth:`HHO.in_place_reference` on the same states; the normal-number fill
+(``harness.run.normals``) against ``Generator.standard_normal``; the fixed-dimension functions
+(``problems.classical_kernels``) against their NumPy definitions, on one point per run (HHO's dives)
+and on a whole population; the horizon cost under Eq. 53 (``problems.trajectory.compiled``) against
+its NumPy path; and an IPOPT-NMPC step with the NLP as compiled C (``optimizers.exact.codegen``)
+against CasADi's virtual machine. The compiled side is timed by pytest-benchmark; the reference is
+timed once per round in the (untimed) setup, so machine drift hits both; the speed-up goes to
+``extra_info``. Each comparison first checks that both sides give the same numbers. Nothing asserts
+on seconds.
 """
 
 import time
+from functools import partial
 
 import numpy as np
 import pytest
 
+import problems
 from harness.bench.costs import hho_mid_run
 from harness.run.normals import fill
+from harness.run.numerics import cpu_model
+from problems import classical
+from problems import trajectory as tr
 
 
-def test_hho_compiled_sweep_against_the_numpy_reference(benchmark):
-    hho, ctx, state, plan = hho_mid_run()
+def against(benchmark, fast, reference, args, *, rounds=20, same=np.array_equal):
+    """Benchmark ``fast(*args)`` with ``reference(*args)`` timed in the setup; both must agree first."""
+    assert same(fast(*args), reference(*args))
     reference_times = []
 
     def setup():
         start = time.perf_counter()
-        hho.in_place_reference(ctx, state, plan)
+        reference(*args)
         reference_times.append(time.perf_counter() - start)
-        return (ctx, state, plan), {}
+        return args, {}
 
-    assert np.array_equal(hho.in_place_sweep(ctx, state, plan), hho.in_place_reference(ctx, state, plan))
-    benchmark.pedantic(hho.in_place_sweep, setup=setup, rounds=10, iterations=1, warmup_rounds=1)
-    reference = float(np.median(reference_times))
-    benchmark.extra_info.update({"reference_s": reference, "speedup": reference / benchmark.stats.stats.median})
+    benchmark.pedantic(fast, setup=setup, rounds=rounds, iterations=1, warmup_rounds=1)
+    reference_s = float(np.median(reference_times))
+    benchmark.extra_info.update({"reference_s": reference_s, "speedup": reference_s / benchmark.stats.stats.median,
+                                 "cpu": cpu_model()})
+
+
+def test_hho_compiled_sweep_against_the_numpy_reference(benchmark):
+    hho, ctx, state, plan = hho_mid_run()
+    against(benchmark, hho.in_place_sweep, hho.in_place_reference, (ctx, state, plan), rounds=10)
 
 
 @pytest.mark.parametrize("size", [4096, 1_000_000])
 def test_compiled_normals_against_the_generator(benchmark, size):
     ours, numpys = np.random.Generator(np.random.PCG64(3)), np.random.Generator(np.random.PCG64(3))
     out, expected = np.empty(size), np.empty(size)
-    fill(ours, out)
-    numpys.standard_normal(out=expected)
-    assert np.array_equal(out, expected)
-    reference_times = []
 
-    def setup():
-        start = time.perf_counter()
+    def compiled():
+        fill(ours, out)
+        return out
+
+    def numpy():
         numpys.standard_normal(out=expected)
-        reference_times.append(time.perf_counter() - start)
-        return (ours, out), {}
+        return expected
 
-    benchmark.pedantic(fill, setup=setup, rounds=50, iterations=1, warmup_rounds=1)
-    reference = float(np.median(reference_times))
-    benchmark.extra_info.update({"reference_s": reference, "speedup": reference / benchmark.stats.stats.median,
-                                 "ns_per_number": benchmark.stats.stats.median / size * 1e9})
+    against(benchmark, compiled, numpy, (), rounds=50)  # the two generators advance in lockstep
+    benchmark.extra_info["ns_per_number"] = benchmark.stats.stats.median / size * 1e9
+
+
+DEFINITIONS = {"f10": classical.goldstein_price, "f12": partial(classical.hartman, c=classical.HARTMAN_C,
+                                                                 a=classical.HARTMAN6_A, p=classical.HARTMAN6_P),
+               "f15": partial(classical.shekel, m=10)}
+
+
+@pytest.mark.parametrize("points", [1, 30])
+@pytest.mark.parametrize("name", sorted(DEFINITIONS))
+def test_compiled_fixed_dimension_function_against_its_numpy_definition(benchmark, name, points):
+    problem = problems.get(name)
+    X = np.random.default_rng(1).uniform(problem.lower, problem.upper, (100, points, problem.dim))
+    against(benchmark, problem.fn, DEFINITIONS[name], (X,), rounds=200)
+
+
+@pytest.mark.parametrize("scenario", ["posture1", "posture3"])
+def test_compiled_horizon_cost_against_its_numpy_path(benchmark, scenario):
+    base = tr.HorizonProblem(scenario)
+    rng = np.random.default_rng(2)
+    state = np.repeat(base.state, 20, 0) + np.array([500.0, 500.0, 0.3, 0.0, 0.0]) * rng.normal(size=(20, 5))
+    problem = base.at(state, np.repeat(base.target, 20, 0), np.zeros((20, base.dim)))
+    X = rng.uniform(-1.0, 1.0, (20, 30, problem.dim))
+    near = problem.in_reach()
+    against(benchmark, problem.evaluate, lambda X: near._evaluate_numpy(X), (X,), rounds=100)
+
+
+def test_ipopt_closed_loop_with_the_compiled_nlp_against_the_virtual_machine(benchmark, monkeypatch):
+    from harness.trajectory.loop import closed_loop
+    from optimizers.exact import codegen, transcription
+
+    if codegen.compiler() is None:
+        pytest.skip("no C compiler on this machine")
+
+    def loop(compiled: bool):
+        """A 60-step IPOPT-NMPC loop among zones with solvers built (outside the timing) compiled or not."""
+        monkeypatch.setenv("BEETLEBENCH_CODEGEN", "1" if compiled else "0")
+        built = {}
+        monkeypatch.setattr(transcription, "_BUILT", built)
+        closed_loop("IPOPT-NMPC", "posture3", seeds=(0,), duration=1)
+
+        def run():
+            monkeypatch.setattr(transcription, "_BUILT", built)
+            return closed_loop("IPOPT-NMPC", "posture3", seeds=(0,), duration=60).objective
+
+        return run
+
+    against(benchmark, loop(True), loop(False), (), rounds=5)
