@@ -54,6 +54,20 @@ def test_a_batch_is_all_or_nothing(tmp_path):
         assert store.done(["k0", "k1", "k2"]) == {"k0"}
 
 
+def test_tables_are_created_all_or_none(tmp_path):
+    """A schema is one transaction: a reader never sees a store with some of its tables (a half-made store
+    is 'not a beetlebench store'), and a failing schema leaves nothing behind."""
+    path = tmp_path / "s.sqlite"
+    with Store(path) as store:
+        with pytest.raises(sqlite3.OperationalError):
+            store.ensure("CREATE TABLE first (a INTEGER);\nCREATE TABLE broken (;")
+        tables = {row[0] for row in store.rows("SELECT name FROM sqlite_master WHERE type='table'")}
+        assert tables == {"meta", "runs"}
+        store.put([record("k0")])  # the connection is usable after the failure
+    with Store(path) as again:
+        assert again.done(["k0"]) == {"k0"}
+
+
 def test_reopening_keeps_everything(tmp_path):
     path = tmp_path / "s.sqlite"
     with Store(path) as store:

@@ -74,8 +74,7 @@ class Store:
             self._db = sqlite3.connect(self.path, timeout=30)
             self._check_schema()
             self._db.execute("PRAGMA journal_mode=WAL")
-            with self._db:
-                self._db.executescript(_SCHEMA)
+            self.ensure(_SCHEMA)
         except sqlite3.DatabaseError as exc:
             raise StoreError(f"{self.path} is not a usable SQLite store ({exc}); choose another --store path") from None
 
@@ -103,9 +102,14 @@ class Store:
     # -- shared by every table of the file (harness.trajectory.store keeps its own) -----------
 
     def ensure(self, schema: str) -> None:
-        """Create a module's own tables in this store file (``CREATE TABLE IF NOT EXISTS ...``)."""
-        with self._db:
-            self._db.executescript(schema)
+        """Create a module's own tables in this store file (``CREATE TABLE IF NOT EXISTS ...``), all in one
+        transaction: another process opening the file meanwhile sees all of them or none."""
+        try:
+            self._db.executescript(f"BEGIN IMMEDIATE;\n{schema}\nCOMMIT;")
+        except sqlite3.Error:
+            if self._db.in_transaction:
+                self._db.rollback()
+            raise
 
     def replace_rows(self, table: str, columns, rows) -> None:
         """``INSERT OR REPLACE`` of ``rows`` into ``table``, in one transaction (all or nothing)."""
