@@ -15,7 +15,10 @@ import argparse
 import os
 import shlex
 import sqlite3
+import subprocess
 import sys
+import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -497,10 +500,6 @@ class _Background:
     """``beetlebench ARGV`` in a process of its own; its output kept in a file until :meth:`wait`."""
 
     def __init__(self, argv: list[str]):
-        import subprocess
-        import tempfile
-        import threading
-
         self._log = tempfile.TemporaryFile(mode="w+")
         self._start = time.perf_counter()
         self._proc = subprocess.Popen([sys.executable, "-m", "harness.cli", *argv], stdout=self._log,

@@ -1,4 +1,4 @@
-"""Sums in NumPy's order, for compiled code that must give NumPy's bits.
+"""Sums in NumPy's order, for compiled code that must give NumPy's bits (one row, or many columns at once).
 
 ``ndarray.sum(axis=-1)`` of a contiguous row does not add left to right: it starts from 0 and adds
 NumPy's ``pairwise_sum`` (``loops_utils.h``), in order below 8 entries, else in eight interleaved
@@ -40,3 +40,40 @@ def numpy_sum(a, lo, n):
         res += a[lo + i]
         i += 1
     return 0.0 + res
+
+
+@numba.njit(cache=True, error_model="numpy", nogil=True)
+def numpy_column_sums(a, n, out, acc):
+    """``out[i] = numpy_sum(a[:, i], 0, n)`` for every column ``i``: :func:`numpy_sum`'s additions
+    (n <= NUMPY_SUM_MAX), each done for all columns in a row, so they run as vector instructions (for
+    compiled code summing many rows at once); ``acc`` is scratch (8, columns)."""
+    N = out.size
+    if n < 8:
+        for i in range(N):
+            out[i] = 0.0
+        for k in range(n):
+            row = a[k]
+            for i in range(N):
+                out[i] += row[i]
+    else:
+        for k in range(8):
+            row, partial = a[k], acc[k]
+            for i in range(N):
+                partial[i] = row[i]
+        b = 8
+        while b < n - n % 8:
+            for k in range(8):
+                row, partial = a[b + k], acc[k]
+                for i in range(N):
+                    partial[i] += row[i]
+            b += 8
+        for i in range(N):
+            out[i] = (((acc[0, i] + acc[1, i]) + (acc[2, i] + acc[3, i]))
+                      + ((acc[4, i] + acc[5, i]) + (acc[6, i] + acc[7, i])))
+        while b < n:
+            row = a[b]
+            for i in range(N):
+                out[i] += row[i]
+            b += 1
+    for i in range(N):
+        out[i] = 0.0 + out[i]

@@ -8,7 +8,7 @@ import pytest
 
 import problems
 from problems import classical as c
-from problems.numpy_order import NUMPY_SUM_MAX, numpy_sum
+from problems.numpy_order import NUMPY_SUM_MAX, numpy_column_sums, numpy_sum
 
 DEFINITIONS = {
     "f8": c.shekel_foxholes,
@@ -67,3 +67,17 @@ def test_numpy_order_sums_are_ndarray_sums():
         for r in range(len(rows)):
             assert numpy_sum(flat, r * n, n) == sums[r], (n, r)
         assert math.copysign(1.0, numpy_sum(flat, 0, n)) == math.copysign(1.0, sums[0])
+
+
+def test_numpy_order_column_sums_are_ndarray_sums():
+    """All columns at once (the horizon kernel's sums over zones and stages), as numpy_sum and ndarray.sum add."""
+    rng = np.random.default_rng(3)
+    acc, out = np.empty((8, 7)), np.empty(7)
+    for n in range(1, NUMPY_SUM_MAX + 1):
+        columns = rng.normal(size=(n, 7)) * np.exp(rng.uniform(-30, 30, (n, 7)))
+        columns[:, 0] = -0.0
+        numpy_column_sums(columns, n, out, acc)
+        rows = np.ascontiguousarray(columns.T)
+        np.testing.assert_array_equal(out, rows.sum(axis=-1))
+        np.testing.assert_array_equal(out, [numpy_sum(rows.reshape(-1), i * n, n) for i in range(7)])
+        assert np.array_equal(np.signbit(out), np.signbit(rows.sum(axis=-1)))

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from problems import trajectory as tr
-from problems.numpy_order import NUMPY_SUM_MAX, numpy_sum
 from problems.trajectory import compiled
 from problems.trajectory.horizon import HorizonError
 
@@ -161,19 +160,6 @@ def test_other_models_and_dtypes_keep_numpy():
     X32 = X.astype(np.float32)  # evaluate itself (problem(X) makes X float64 first) computes in part in float32
     assert compiled.applies(problem, X) and not compiled.applies(problem, X32)
     np.testing.assert_array_equal(problem.evaluate(X32), problem._evaluate_numpy(X32))
-
-
-def test_column_sums_are_numpy_order_sums():
-    """The kernel's sums over zones and stages, all columns at once, add as numpy_sum and ndarray.sum do."""
-    rng = np.random.default_rng(3)
-    acc, out = np.empty((8, 7)), np.empty(7)
-    for n in range(1, NUMPY_SUM_MAX + 1):
-        columns = rng.normal(size=(n, 7)) * np.exp(rng.uniform(-30, 30, (n, 7)))
-        columns[:, 0] = -0.0
-        compiled._column_sums(columns, n, out, acc)
-        rows = np.ascontiguousarray(columns.T)
-        assert_same(out, rows.sum(axis=-1))
-        assert_same(out, np.array([numpy_sum(rows.reshape(-1), i * n, n) for i in range(7)]))
 
 
 def test_a_subclass_with_other_formulas_keeps_numpy():

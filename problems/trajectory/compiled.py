@@ -10,7 +10,7 @@ stage, the same IEEE operations in the same order as the NumPy formulas of
 products and quotients associate as the Python expressions do, ``x ** 2`` on arrays is ``x * x``
 (NumPy's square), the constants the formulas compute in Python are computed here in Python the same
 way, ``fmax``/``fmin`` are NumPy's ``maximum``/``minimum`` (NaN-propagating), the sums over the zones
-and over the stages are :func:`~problems.numpy_order.numpy_sum`'s additions (NumPy's pairwise order),
+and over the stages are :func:`~problems.numpy_order.numpy_column_sums` (NumPy's pairwise order),
 and ``sin``/``cos``/``sqrt`` are the C library's, which NumPy's float64 ufuncs call under the numerics
 profile (:mod:`harness.run.numerics`). (LLVM pairs the ``sin`` and ``cos`` of one heading into one
 call of glibc's ``sincos``, which computes both with the routines of ``sin`` and ``cos``: the same
@@ -33,9 +33,9 @@ import math
 import numba
 import numpy as np
 
-from problems.numpy_order import NUMPY_SUM_MAX
+from problems.numpy_order import NUMPY_SUM_MAX, numpy_column_sums
 from problems.trajectory.errors import ConfigurationError, _rad
-from problems.trajectory.hazards import _TINY
+from problems.trajectory.hazards import _TINY, avoidance_expansion
 from problems.trajectory.uav import UAV
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
@@ -53,43 +53,13 @@ def _minimum(a, b):
     return a if (a <= b or math.isnan(a)) else b
 
 
-@_jit
-def _column_sums(a, n, out, acc):
-    """``out[i] = numpy_sum(a[:n, i])`` for every column ``i`` (NumPy's pairwise order per column).
-
-    The same additions as :func:`~problems.numpy_order.numpy_sum` (n <= NUMPY_SUM_MAX), each done for
-    all columns in a row, so they run as vector instructions; ``acc`` is scratch (8, columns).
-    """
-    N = out.size
-    if n < 8:
-        for i in range(N):
-            out[i] = 0.0
-        for k in range(n):
-            row = a[k]
-            for i in range(N):
-                out[i] += row[i]
-    else:
-        for k in range(8):
-            row, partial = a[k], acc[k]
-            for i in range(N):
-                partial[i] = row[i]
-        b = 8
-        while b < n - n % 8:
-            for k in range(8):
-                row, partial = a[b + k], acc[k]
-                for i in range(N):
-                    partial[i] += row[i]
-            b += 8
-        for i in range(N):
-            out[i] = (((acc[0, i] + acc[1, i]) + (acc[2, i] + acc[3, i]))
-                      + ((acc[4, i] + acc[5, i]) + (acc[6, i] + acc[7, i])))
-        while b < n:
-            row = a[b]
-            for i in range(N):
-                out[i] += row[i]
-            b += 1
-    for i in range(N):
-        out[i] = 0.0 + out[i]
+@numba.njit(inline="always", error_model="numpy")
+def _avoidance(s, m, f, slope, half_curvature):
+    """``hazards.avoidance`` of one distance ``s``."""
+    t = m / _minimum(_maximum(s, f), m)
+    g = t * t - 1.0
+    below = _minimum(s - f, 0.0)
+    return g * g + slope * below + half_curvature * below * below
 
 
 @_jit
@@ -122,12 +92,8 @@ def _stage_cost(x, y, T, p, q, Ze, Zr, err, pen, tiny_axes, penalties, zone_sum,
                 k0 = math.sqrt(qx * qx + qy * qy + tiny2)
                 sx, sy = qx / ex, qy / ey
                 k1 = math.sqrt(sx * sx + sy * sy + tz)
-                s = k0 * (k0 - 1.0) / k1
-                t = m / _minimum(_maximum(s, f), m)
-                g = t * t - 1.0
-                below = _minimum(s - f, 0.0)
-                out[i] = g * g + slope * below + half_curvature * below * below
-        _column_sums(penalties, Ze, zone_sum, acc)
+                out[i] = _avoidance(k0 * (k0 - 1.0) / k1, m, f, slope, half_curvature)
+        numpy_column_sums(penalties, Ze, zone_sum, acc)
         for i in range(N):
             cost[i] = cost[i] + zone_sum[i]
     if Zr:  # rectangle_distance, avoidance, sum_zones
@@ -140,12 +106,8 @@ def _stage_cost(x, y, T, p, q, Ze, Zr, err, pen, tiny_axes, penalties, zone_sum,
                 qy = abs(y[i] - oy) - hy
                 px, py = _maximum(qx, 0.0), _maximum(qy, 0.0)
                 outside = math.sqrt(px * px + py * py + dist_eps2) - dist_eps
-                s = outside + _minimum(_maximum(qx, qy), 0.0)
-                t = m / _minimum(_maximum(s, f), m)
-                g = t * t - 1.0
-                below = _minimum(s - f, 0.0)
-                out[i] = g * g + slope * below + half_curvature * below * below
-        _column_sums(penalties, Zr, zone_sum, acc)
+                out[i] = _avoidance(outside + _minimum(_maximum(qx, qy), 0.0), m, f, slope, half_curvature)
+        numpy_column_sums(penalties, Zr, zone_sum, acc)
         for i in range(N):
             cost[i] = cost[i] + zone_sum[i]
 
@@ -195,7 +157,7 @@ def _horizon_cost(X, p, Np, Ze, Zr, dyn, err, pen, out):
                 omega[i] = omega[i] + comega * (omega_max * X[r, i, 2 * j + 1] - omega[i])
             _stage_cost(x, y, Ts * float(j + 1), p, q, Ze, Zr, err, pen, tiny_axes, penalties, zone_sum, acc,
                         stage_cost[j])
-        _column_sums(stage_cost, Np, total, acc)
+        numpy_column_sums(stage_cost, Np, total, acc)
         for i in range(N):
             out[r, i] = total[i]
 
@@ -224,9 +186,7 @@ def _constants(problem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     eps, deps = cost.abs_eps, cost.distance_eps
     err = (_rad(model.alpha_se_deg), model.overflight_m**2,  # ConfigurationError.components
            eps, eps * eps, deps, deps * deps, _TINY**2)  # magnitude, rectangle_distance, ellipse_distance
-    m, f = float(cost.margin), float(cost.penalty_floor)  # hazards.avoidance
-    gf, g1, g2 = (m / f) ** 2 - 1.0, -2.0 * m * m / f**3, 6.0 * m * m / f**4
-    slope, curvature = 2.0 * gf * g1, 2.0 * g1 * g1 + 2.0 * gf * g2
+    m, f, slope, curvature = avoidance_expansion(cost.margin, cost.penalty_floor)  # hazards.avoidance
     pen = (m, f, slope, 0.5 * curvature)
     return tuple(np.array(c, dtype=np.float64) for c in (dyn, err, pen))
 

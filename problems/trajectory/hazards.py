@@ -88,13 +88,19 @@ def rectangle_distance(xp, px, py, cx, cy, hx, hy, eps: float = 0.0):
     return outside + xp.fmin(xp.fmax(qx, qy), 0.0)
 
 
+def avoidance_expansion(margin: float, floor: float) -> tuple[float, float, float, float]:
+    """``(m, f, slope, curvature)``: the margin, the floor, and O's first and second derivatives at the floor
+    (of the squared barrier g^2, g = (m / s)^2 - 1), which continue it below the floor."""
+    m, f = float(margin), float(floor)
+    gf, g1, g2 = (m / f) ** 2 - 1.0, -2.0 * m * m / f**3, 6.0 * m * m / f**4
+    return m, f, 2.0 * gf * g1, 2.0 * g1 * g1 + 2.0 * gf * g2
+
+
 def avoidance(xp, s, margin: float, floor: float):
     """Eqs. (6)/(56) on the boundary distance ``s``, continued below ``floor`` by its Taylor expansion."""
-    m, f = float(margin), float(floor)
+    m, f, slope, curvature = avoidance_expansion(margin, floor)
     clipped = xp.fmin(xp.fmax(s, f), m)
     g = (m / clipped) ** 2 - 1.0
-    gf, g1, g2 = (m / f) ** 2 - 1.0, -2.0 * m * m / f**3, 6.0 * m * m / f**4
-    slope, curvature = 2.0 * gf * g1, 2.0 * g1 * g1 + 2.0 * gf * g2
     below = xp.fmin(s - f, 0.0)
     return g * g + slope * below + 0.5 * curvature * below * below
 
