@@ -74,9 +74,10 @@ def test_stopping_at_the_target_cuts_only_the_runs_that_reached_it():
             np.testing.assert_array_equal(stopped.trace[i], free.trace[i])
             continue
         first = int(np.argmax(free.trace[i] <= 1e-8))  # the iteration that first reached the target
-        np.testing.assert_array_equal(stopped.trace[i, : first + 1], free.trace[i, : first + 1])
-        assert stopped.evals_used[i] == free.evals[i, first] < 6000  # charged nothing after it
-        assert np.all(stopped.trace[i, first:] == stopped.trace[i, first])
+        np.testing.assert_array_equal(stopped.trace[i, :first], free.trace[i, :first])
+        # charged through the point that reached it (its first hit), nothing after it
+        assert free.evals[i, first - 1] < stopped.evals_used[i] == free.first_hits[i, -1] <= free.evals[i, first]
+        assert stopped.trace[i, first] <= 1e-8 and np.all(stopped.trace[i, first:] == stopped.trace[i, first])
 
 
 def test_an_experiment_that_stops_at_the_target_keys_its_runs_by_it():

@@ -14,7 +14,9 @@ runs (:func:`from_store`); without one, it is read from ``results/NAME/`` (:func
 - ``traces.parquet``: each run's best-so-far and evaluations used on a fixed grid of iterations,
   log-spaced (as COCO's budget-triggered records) plus evenly spaced points for linear axes;
 - ``runtimes.parquet``: the evaluations each run needed to reach each target f* + Δ of the ladder
-  (:mod:`harness.report.fixed_target`), computed from the full trace, not the grid;
+  (:mod:`harness.report.fixed_target`): the evaluation at which it first reached it, as the run
+  recorded it (the store's ``first_hits``), or, for a run stored before first hits were recorded, the
+  evaluations at the end of the first iteration that reached it in the full trace (not the grid);
 - ``positions.parquet``, only for an experiment with a problem that declares ``records_positions``
   (f0, :mod:`problems.noise`, whose final positions the structural-bias test reads): each finished run's
   final best point on those problems, long (run, coordinate 1..D, x), with the problem's box in its
@@ -163,7 +165,8 @@ def from_store(exp: Experiment, store) -> Dataset:
         }))
         optimum = problems[fn]["optimum"]
         if optimum is not None:
-            hit = fixed_target.runtimes(trace, evals, fixed_target.targets(optimum, ladder))
+            hit = fixed_target.runtimes(trace, evals, fixed_target.targets(optimum, ladder),
+                                        first_hits(group["first_hits"]), fixed_target.targets(optimum, fixed_target.RECORDED))
             runtime_parts.append(pd.DataFrame(hit, index=group.index, columns=columns))
     traces = pd.concat(trace_parts, ignore_index=True) if trace_parts else pd.DataFrame(columns=list(TRACE_COLUMNS))
     traces = traces.astype(TRACE_COLUMNS)
@@ -187,6 +190,13 @@ def from_store(exp: Experiment, store) -> Dataset:
         "ladder": ladder.tolist(),
     }
     return Dataset(meta, runs, traces, runtimes, positions)
+
+
+def first_hits(column: pd.Series) -> np.ndarray:
+    """The stored first hits of a group of runs as ``(R, M)``, a row of -1 for a run stored without them
+    (before they were recorded): what :func:`harness.report.fixed_target.runtimes` takes."""
+    absent = np.full(len(fixed_target.RECORDED), -1, dtype=np.int64)
+    return np.stack([absent if h is None else h for h in column]) if len(column) else np.empty((0, len(absent)), np.int64)
 
 
 def _positions(ok: pd.DataFrame) -> pd.DataFrame:

@@ -4,9 +4,12 @@
   precisions, at half a decade instead of a fifth; Hansen et al., "COCO: a platform for comparing
   continuous optimizers in a black-box setting", Optim. Methods Softw. 36(1), 2021), or COCO's own
   51 targets at a fifth of a decade for an experiment that asks for them (``targets = "coco"``).
-- The runtime of a run to a target: the evaluations it had used at the end of the first iteration
-  whose best-so-far is <= the target (the harness records best-so-far once per iteration, so this is
-  the count at that iteration's end); infinite if the run never reached it.
+- The runtime of a run to a target: the evaluation at which its best-so-far first went <= the target,
+  counted in evaluation order within an iteration (COCO's runtime, which cocopp reads from the ``.dat``
+  rows; the context records it at the targets of :data:`harness.run.targets.RECORDED`); infinite if the
+  run never reached it. A run stored before first hits were recorded has only its per-iteration trace:
+  its runtime is the evaluation count at the end of the first iteration that reached the target, up
+  to a population minus one more.
 - The expected running time (Hansen, Auger, Finck & Ros, "Real-parameter black-box optimization
   benchmarking 2009: experimental setup", INRIA RR-6828; Auger & Hansen, CEC 2005):
   ERT = (evaluations spent by all runs until they reached the target or stopped) / (runs that reached
@@ -20,29 +23,37 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Δ above f*: 10^2 down to 10^-8 in half decades (21 targets).
-LADDER = 10.0 ** np.linspace(2, -8, 21)
-#: COCO's 51 targets: Δ = 10^k, k = 2, 1.8, ..., -8 (Hansen et al. 2021, section 4; cocopp's default).
-COCO_LADDER = 10.0 ** np.linspace(2, -8, 51)
-#: The ladders an experiment may choose (``targets = ...`` in its TOML).
-LADDERS = {"half-decades": LADDER, "coco": COCO_LADDER}
+from harness.run.targets import COCO_LADDER, LADDER, LADDERS, RECORDED, targets
+
+__all__ = ["COCO_LADDER", "LADDER", "LADDERS", "RECORDED", "targets", "runtimes", "ert", "ecdf"]
 
 
-def targets(optimum: float, ladder=LADDER) -> np.ndarray:
-    """The target values f* + Δ of the ladder."""
-    return optimum + np.asarray(ladder, dtype=float)
-
-
-def runtimes(trace, evals, target_values) -> np.ndarray:
+def runtimes(trace, evals, target_values, first_hits=None, recorded=None) -> np.ndarray:
     """``(R, K)`` evaluations each run needed to reach each target (``inf`` if never).
 
-    ``trace`` and ``evals`` are ``(R, T+1)`` best-so-far values and evaluation counts per iteration.
+    ``trace`` and ``evals`` are ``(R, T+1)`` best-so-far values and evaluation counts per iteration;
+    ``first_hits`` ``(R, M)`` the evaluations at which each run first reached the targets ``recorded``
+    ``(M,)`` (0: never; a row of -1: a run stored before they were recorded), among which every one of
+    ``target_values`` must be. A run with first hits gets them (COCO's runtime); one without, the
+    evaluations at the end of the first iteration that reached the target.
     """
     trace, evals = np.asarray(trace, dtype=float), np.asarray(evals)
-    before = (trace[:, :, None] > np.asarray(target_values, dtype=float)[None, None, :]).sum(axis=1)  # (R, K)
+    target_values = np.asarray(target_values, dtype=float)
+    before = (trace[:, :, None] > target_values[None, None, :]).sum(axis=1)  # (R, K)
     reached = before < trace.shape[1]
     at = np.take_along_axis(evals, np.minimum(before, trace.shape[1] - 1), axis=1)
-    return np.where(reached, at, np.inf)
+    out = np.where(reached, at, np.inf)
+    if first_hits is None:
+        return out
+    first_hits = np.asarray(first_hits)
+    column = {float(v): j for j, v in enumerate(np.asarray(recorded, dtype=float))}
+    missing = [float(v) for v in target_values if float(v) not in column]
+    if missing:
+        raise ValueError(f"targets {missing[:3]} are not among the recorded ones; first hits are recorded at "
+                         "f* + Δ for Δ of harness.run.targets.RECORDED")
+    hits = first_hits[:, [column[float(v)] for v in target_values]]
+    known = (first_hits >= 0).all(axis=1)
+    return np.where(known[:, None], np.where(hits > 0, hits, np.inf), out)
 
 
 def ert(runtime, evals_used) -> np.ndarray:

@@ -5,6 +5,10 @@ evaluation budget (points beyond it are never charged, and come back as
 ``+inf`` so no selection ever accepts them), treats NaN or infinite
 objective values as ``+inf`` (and counts them), and keeps each run's best point
 so the record of what was found never depends on an optimizer's bookkeeping.
+
+Points are charged in evaluation order: a request ``(R, ..., D)`` is evaluated, per run, in the C order
+of its point axes. That order decides which points a budget cut or a target stop leaves uncharged,
+and at which evaluation a target was first hit (COCO's runtime).
 """
 
 from __future__ import annotations
@@ -37,9 +41,16 @@ class Context:
         Record only points inside the box (for optimizers that evaluate outside it,
         such as HHO's unclipped dives: what they find there is not a solution).
     stop_at : float, optional
-        Stop a run once its best value is ``<= stop_at`` (an experiment's final target, COCO's
-        f* + 10^-8, when it asks for it): later points of that run are neither charged nor
-        computed into the record, as points beyond an evaluation budget.
+        Stop a run at the first point whose value is ``<= stop_at`` (an experiment's final target,
+        COCO's f* + 10^-8, when it asks for it): that point is charged and recorded, and the points
+        after it in evaluation order, in its request and later, are neither charged nor recorded and
+        come back ``+inf``, as points beyond an evaluation budget (so a run's evaluations used are
+        COCO's runtime to the target). With ``check_bounds`` a point outside the box does not stop it.
+    targets : array (K,), optional
+        Target values, largest first (:func:`harness.run.targets.recorded`): ``first_hits`` (R, K)
+        records per run the evaluation (counted from 1, in evaluation order) at which its record first
+        went ``<= targets[k]``, 0 while it has not. The record is the one ``best_f`` keeps, so a point
+        outside the box under ``check_bounds`` hits nothing.
     initial : array (k, D) or (R, k, D), optional
         Starting points to place in the initial population (the same k for every
         run, or k per run; k <= pop_size, inside the box): an optimizer that
@@ -49,7 +60,7 @@ class Context:
     """
 
     def __init__(self, problem, seeds, pop_size: int, T: int, max_evals: int | None = None,
-                 check_bounds: bool = False, initial=None, stop_at: float | None = None):
+                 check_bounds: bool = False, initial=None, stop_at: float | None = None, targets=None):
         self.problem = problem
         self.rng = Streams(seeds)
         self.pop_size = int(pop_size)
@@ -70,6 +81,12 @@ class Context:
         self.best_f = np.full(R, np.inf)
         self.best_x = np.full((R, D), np.nan)  # stays NaN until a finite value is found
         self.initial = None if initial is None else self._starting_points(initial)
+        self.targets = None if targets is None else np.asarray(targets, dtype=float)
+        if self.targets is not None and (self.targets.ndim != 1 or np.any(np.diff(self.targets) >= 0)):
+            raise ValueError(f"targets must be one strictly decreasing array of target values, got {targets!r}")
+        K = 0 if self.targets is None else len(self.targets)
+        self.first_hits = np.zeros((R, K), dtype=np.int64)
+        self._hits = np.zeros(R, dtype=np.int64)  # targets hit so far per run: a prefix of the decreasing targets
 
     def _starting_points(self, initial) -> np.ndarray:
         """``initial`` as (R, k, D), checked: finite, inside the box, at most pop_size per run."""
@@ -143,7 +160,8 @@ class Context:
         come back as ``+inf`` — so an algorithm whose cost varies per run (HHO's
         dives) is charged exactly what it spends, whatever else is in the batch.
         With an evaluation budget, a run's selected points are charged in order
-        until the budget is spent; later ones come back as ``+inf``. For a
+        until the budget is spent; later ones come back as ``+inf``. With ``stop_at``,
+        so do the points after a run's first point at the target. For a
         :attr:`~problems.base.Problem.pointwise` problem only the charged points
         are computed; otherwise the problem sees all of ``X``.
         """
@@ -155,35 +173,54 @@ class Context:
         points = X.reshape(R, -1, D)
         n = points.shape[1]
         active = self._in_budget(None if where is None else _mask(where, shape[:-1]).reshape(R, n), n)
-        if active is None:
+        if active is None and self.stop_at is None:
             F = self._values(points)
             charged = np.full(R, n, dtype=np.int64)
             finite = np.isfinite(F)
             if not finite.all():
                 self.nonfinite += n - finite.sum(axis=1)
                 F = np.where(finite, F, np.inf)
-        elif self._pointwise:  # compute the charged points alone
-            F = np.full((R, n), np.inf)
-            selected = points[active]
-            if len(selected):
-                f = self._values(selected[None])[0]
-                finite = np.isfinite(f)
-                if not finite.all():
-                    self.nonfinite += np.bincount(np.nonzero(active)[0][~finite], minlength=R)
-                    f = np.where(finite, f, np.inf)
-                F[active] = f
-            charged = np.add.reduce(active, axis=1)  # of booleans: a count (faster than sum())
         else:
-            F = self._values(points)
-            charged = np.add.reduce(active, axis=1)
-            finite = np.isfinite(F)
-            if not finite.all():
-                self.nonfinite += (active & ~finite).sum(axis=1)
-                active = active & finite
-            F = np.where(active, F, np.inf)
+            if active is None:
+                active = np.ones((R, n), dtype=bool)
+            if self._pointwise:  # compute the points that may be charged alone
+                F = np.full((R, n), np.inf)
+                selected = points[active]
+                if len(selected):
+                    F[active] = self._values(selected[None])[0]
+            else:
+                F = self._values(points)
+            F, active, charged = self._charge(points, F, active)
         self.evals += charged
-        self._record(points, F)
+        self._record(points, F, active, charged)
         return F.reshape(shape[:-1])
+
+    def _charge(self, points: np.ndarray, F: np.ndarray, active: np.ndarray):
+        """``(F, active, charged)`` of a request whose points ``active`` (R, n) may be charged: cut after
+        each run's first point at ``stop_at``, non-finite charged values counted, every value not charged
+        (or not finite) +inf."""
+        if self.stop_at is not None:
+            active = self._to_target(points, F, active)
+        finite = np.isfinite(F)
+        bad = active & ~finite
+        if bad.any():
+            self.nonfinite += bad.sum(axis=1)
+        return np.where(active & finite, F, np.inf), active, np.add.reduce(active, axis=1)
+
+    def _to_target(self, points: np.ndarray, F: np.ndarray, active: np.ndarray) -> np.ndarray:
+        """``active`` (R, n) without the points after each run's first active point whose value reaches
+        ``stop_at`` (finite and, with ``check_bounds``, inside the box): that point is the run's last."""
+        with np.errstate(invalid="ignore"):
+            reach = active & np.isfinite(F) & (F <= self.stop_at)
+        if not reach.any():
+            return active
+        if self.check_bounds:
+            runs, cols = np.nonzero(reach)
+            outside = ~np.all((points[runs, cols] >= self.lower) & (points[runs, cols] <= self.upper), axis=-1)
+            reach[runs[outside], cols[outside]] = False
+        stopped = reach.any(axis=1)
+        after = np.arange(F.shape[1]) > np.argmax(reach, axis=1)[:, None]
+        return active & ~(after & stopped[:, None])
 
     def reevaluate(self, X, F, where=None) -> np.ndarray:
         """Evaluate again points ``X`` (R, ..., D) that :meth:`evaluate` gave the values ``F`` (R, ...).
@@ -239,12 +276,14 @@ class Context:
             )
         return F
 
-    def _record(self, points: np.ndarray, F: np.ndarray) -> None:
-        """Keep each run's best charged point of ``points`` (R, n, D) with values ``F`` (R, n).
+    def _record(self, points: np.ndarray, F: np.ndarray, active: np.ndarray | None, charged: np.ndarray) -> None:
+        """Keep each run's best charged point of ``points`` (R, n, D) with values ``F`` (R, n), and the
+        evaluations at which it first reached each target.
 
         The first point of least value per run replaces the record if strictly better. With
         ``check_bounds`` points outside the box do not count; only points below the record could
-        change it, so the (costly) box test is made for those alone.
+        change it, so the (costly) box test is made for those alone. ``active`` (R, n) are the points
+        charged (None: all), ``charged`` (R,) how many: they number the points for ``first_hits``.
         """
         candidate = F < self.best_f[:, None]
         if not candidate.any():
@@ -259,8 +298,31 @@ class Context:
         f = F[self._rows, i]
         better = f < self.best_f
         if better.any():
+            if self.targets is not None:
+                self._first_hits(F, f, better, active, charged)
             self.best_f[better] = f[better]
             self.best_x[better] = points[self._rows[better], i[better]]
+
+    def _first_hits(self, F, f, better, active, charged) -> None:
+        """Record the evaluations at which the runs whose record improves to ``f`` (R,) in this request
+        (values ``F`` (R, n) as the record sees them) first reach targets they had not reached."""
+        t, K = self.targets, len(self.targets)
+        hit = better & (self._hits < K)
+        hit[hit] = f[hit] <= t[self._hits[hit]]  # reaches at least the next target
+        if not hit.any():
+            return
+        rows = np.nonzero(hit)[0]
+        running = np.minimum.accumulate(F[rows], axis=1)  # (m, n) the record after each point
+        first = (running[:, :, None] > t).sum(axis=1)  # (m, K) the point that first reaches each target
+        n = F.shape[1]
+        before = self.evals[rows] - charged[rows]
+        if active is None:
+            number = before[:, None] + first + 1
+        else:
+            number = before[:, None] + np.take_along_axis(np.cumsum(active[rows], axis=1), np.minimum(first, n - 1), 1)
+        new = (first < n) & (np.arange(K) >= self._hits[rows][:, None])
+        self.first_hits[rows] = np.where(new, number, self.first_hits[rows])
+        self._hits[rows] = (t >= f[rows][:, None]).sum(axis=1)
 
 
 def _mask(where, shape) -> np.ndarray:

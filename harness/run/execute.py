@@ -139,7 +139,8 @@ def execute(task: Task) -> list[dict]:
     return [
         dict(rec, status="ok", error=None, best_f=float(result.best_f[i]), best_x=result.best_x[i],
              evals_used=int(result.evals_used[i]), nonfinite=int(result.nonfinite[i]), wall_s=wall,
-             trace=result.trace[i], trace_evals=result.evals[i])
+             trace=result.trace[i], trace_evals=result.evals[i],
+             first_hits=None if result.first_hits is None else result.first_hits[i])
         for i, rec in enumerate(_records(task))
     ]
 

@@ -44,13 +44,16 @@ import optimizers
 import problems
 from harness.run import numerics
 from harness.run.loop import check_seeds, schedule
+from harness.run.targets import LADDERS
 
 
-#: The names of the fixed-target ladders an experiment may choose (the ladders themselves are the
-#: report's: :data:`harness.report.fixed_target.LADDERS`).
-TARGET_LADDERS = ("half-decades", "coco")
+#: The names of the fixed-target ladders an experiment may choose (:data:`harness.run.targets.LADDERS`).
+TARGET_LADDERS = tuple(LADDERS)
 #: The last target of every ladder, Δ = 10^-8 above f*: where a run stops if the experiment asks.
 FINAL_TARGET = 1e-8
+#: How a run that stops at the target is charged, in its key: through the first point that reaches it
+#: (:class:`harness.run.context.Context` ``stop_at``; before, the whole request that reached it was).
+STOP_RULE = "at the first point"
 
 
 class ExperimentError(ValueError):
@@ -393,7 +396,7 @@ def run_spec(algorithm: AlgorithmSpec, problem: ProblemSpec, exp: Experiment, se
         **prob.spec(),
         "iterations": exp.iterations,
         "max_evals": exp.max_evals_for(prob.dim),
-        **({"stop_at": exp.stop_at(prob)} if exp.stop_at_target else {}),
+        **({"stop_at": exp.stop_at(prob), "stop": STOP_RULE} if exp.stop_at_target else {}),
         "pop_size": exp.pop_size,
         "seed": int(seed),
         "numerics": numerics.fingerprint(),

@@ -16,6 +16,7 @@ import numpy as np
 
 import optimizers
 import problems
+from harness.run import targets
 from harness.run.context import Context
 from optimizers.base import Optimizer
 
@@ -38,6 +39,9 @@ class Result:
     best_x : (R, D) where it was found.
     trace : (R, T+1) best-so-far after initialisation and after each iteration.
     evals : (R, T+1) evaluations used at those points.
+    first_hits : (R, K) the evaluation at which each run's best-so-far first went <= each of
+        ``hit_targets`` (0: never), COCO's runtimes; None for a problem without a known optimum.
+    hit_targets : (K,) those targets, f* + Δ for Δ of :data:`harness.run.targets.RECORDED`, or None.
     nonfinite : (R,) objective values that were NaN or inf (treated as ``+inf``).
     wall_s : seconds for the whole batch.
     seeds, algorithm, params, problem, dim, pop_size, iterations, max_evals :
@@ -58,6 +62,8 @@ class Result:
     pop_size: int
     iterations: int
     max_evals: int | None
+    first_hits: np.ndarray | None = None
+    hit_targets: np.ndarray | None = None
 
     @property
     def evals_used(self) -> np.ndarray:
@@ -165,8 +171,9 @@ def minimize(
     initial : array (k, D) or (R, k, D), optional
         Starting points for the initial population (see :func:`initialise`).
     stop_at : float, optional
-        Stop a run when its best value reaches ``stop_at`` (e.g. f* + 1e-8): it is charged no more
-        evaluations; the batch ends when every run has stopped or spent its budget.
+        Stop a run at its first point whose value reaches ``stop_at`` (e.g. f* + 1e-8): it is charged
+        that point and nothing after it (:class:`~harness.run.context.Context`); the batch ends when
+        every run has stopped or spent its budget.
     **params
         Optimizer parameters overriding the defaults (``mutation=False``).
     """
@@ -180,8 +187,9 @@ def minimize(
     if not opt.supports(prob):
         raise ValueError(f"optimizer {name!r} does not support problem {prob.name!r}")
 
+    hit_targets = targets.recorded(prob.optimum)
     ctx = Context(prob, seeds, pop_size, T, max_evals, check_bounds=not type(opt).in_bounds, initial=initial,
-                  stop_at=stop_at)
+                  stop_at=stop_at, targets=hit_targets)
     R = len(seeds)
     trace = np.empty((R, T + 1))
     evals = np.empty((R, T + 1), dtype=np.int64)
@@ -213,6 +221,8 @@ def minimize(
         pop_size=int(pop_size),
         iterations=T,
         max_evals=max_evals,
+        first_hits=None if hit_targets is None else ctx.first_hits.copy(),
+        hit_targets=hit_targets,
     )
 
 

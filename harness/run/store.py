@@ -27,9 +27,9 @@ DEFAULT_PATH = Path("results") / "runs.sqlite"
 COLUMNS = (
     "key", "implementation", "version", "params", "problem", "dim", "pop_size", "iterations",
     "max_evals", "seed", "status", "error", "best_f", "best_x", "evals_used", "nonfinite", "wall_s",
-    "trace", "trace_evals", "versions", "created",
+    "trace", "trace_evals", "versions", "created", "first_hits",
 )
-_BLOBS = ("best_x", "trace", "trace_evals")  # stored packed
+_BLOBS = ("best_x", "trace", "trace_evals", "first_hits")  # stored packed
 FINALS = tuple(c for c in COLUMNS if c not in _BLOBS)
 
 _SCHEMA = f"""
@@ -41,7 +41,7 @@ CREATE TABLE IF NOT EXISTS runs (
     iterations INTEGER, max_evals INTEGER, seed INTEGER NOT NULL,
     status TEXT NOT NULL CHECK (status IN ('ok', 'failed')), error TEXT,
     best_f REAL, best_x BLOB, evals_used INTEGER, nonfinite INTEGER, wall_s REAL,
-    trace BLOB, trace_evals BLOB, versions TEXT, created TEXT NOT NULL
+    trace BLOB, trace_evals BLOB, versions TEXT, created TEXT NOT NULL, first_hits BLOB
 );
 INSERT OR IGNORE INTO meta VALUES ('schema', '{SCHEMA_VERSION}');
 """
@@ -77,6 +77,7 @@ class Store:
             self._check_schema()
             self._db.execute("PRAGMA journal_mode=WAL")
             self.ensure(_SCHEMA)
+            self._add_columns()
         except sqlite3.DatabaseError as exc:
             raise StoreError(f"{self.path} is not a usable SQLite store ({exc}); choose another --store path") from None
 
@@ -100,6 +101,17 @@ class Store:
         row = self._db.execute("SELECT value FROM meta WHERE name='schema'").fetchone()
         if row is None or row[0] != SCHEMA_VERSION:
             raise StoreError(f"{self.path} has store schema {row and row[0]!r}; this beetlebench reads {SCHEMA_VERSION!r}")
+
+    def _add_columns(self) -> None:
+        """Give a store made before a column of ``runs`` existed that column (NULL in its old rows):
+        ``first_hits``, the evaluations at which a run first reached each recorded target."""
+        have = {row[1] for row in self._db.execute("PRAGMA table_info(runs)")}
+        for name in (c for c in COLUMNS if c not in have):
+            try:
+                self.ensure(f"ALTER TABLE runs ADD COLUMN {name} BLOB;")
+            except sqlite3.OperationalError:  # another process added it meanwhile
+                if name not in {row[1] for row in self._db.execute("PRAGMA table_info(runs)")}:
+                    raise
 
     # -- shared by every table of the file (harness.trajectory.store keeps its own) -----------
 
@@ -276,14 +288,17 @@ class Store:
 
 
 
-_RESULTS = ("status", "best_f", "best_x", "evals_used", "nonfinite", "trace", "trace_evals")
+_RESULTS = ("status", "best_f", "best_x", "evals_used", "nonfinite", "trace", "trace_evals", "first_hits")
 
 
 def _differs(a: tuple, b: tuple) -> str | None:
     """The first result (column) in which two ok benchmark rows of one key differ, or None: timings,
-    versions and dates may differ."""
+    versions and dates may differ, and a run stored before first hits were recorded (``first_hits``
+    NULL) is the same result as one with them."""
     for name in _RESULTS:
         i = COLUMNS.index(name)
+        if name == "first_hits" and (a[i] is None or b[i] is None):
+            continue
         if name in _BLOBS:
             same = np.array_equal(unpack(a[i]), unpack(b[i]), equal_nan=True)
         else:
