@@ -2,8 +2,10 @@
 
 import numpy as np
 import pytest
+from numba.np.random._constants import ziggurat_nor_r
 from scipy import stats
 
+from harness.run import pcg64
 from harness.run.streams import Streams
 
 
@@ -79,13 +81,35 @@ def test_permutations_are_permutations():
     assert np.array_equal(np.sort(p, axis=1), np.tile(np.arange(9), (50, 1)))
 
 
-def test_compiled_normals_are_the_generators_numbers_and_leave_it_in_the_same_state():
-    from harness.run.normals import fill
+@pytest.mark.parametrize("kind", ["random", "standard_normal"])
+def test_compiled_fills_are_the_generators_numbers_and_advance_its_state_exactly(kind):
+    """Independent truth: NumPy's own Generator(PCG64) on the same seeds. Seven streams (four drawn side
+    by side, three alone), blocks of uneven sizes written into column slices (as Streams refills), 1.2
+    million numbers per stream, so the ziggurat's wedges and its tail beyond r = 3.654 are met many times;
+    after each block the words are NumPy's state."""
+    fill = {"random": pcg64.fill_uniforms, "standard_normal": pcg64.fill_normals}[kind]
+    seeds = range(40, 47)
+    numpys = [np.random.Generator(np.random.PCG64(seed)) for seed in seeds]
+    states = np.array([pcg64.state_of(np.random.PCG64(seed)) for seed in seeds])
+    out = np.empty((len(seeds), 300_001))
+    drawn = []
+    for width in (1, 4096, 3, 195_901, 300_001, 300_000, 100_000, 300_001):
+        start = out.shape[1] - width
+        fill(states, out[:, start:])
+        expected = np.array([getattr(g, kind)(width) for g in numpys])
+        assert np.array_equal(out[:, start:], expected)
+        assert np.array_equal(states, [pcg64.state_of(g.bit_generator) for g in numpys])
+        drawn.append(expected)
+    if kind == "standard_normal":  # about 3 in 10,000 normals lie beyond the ziggurat's base layer
+        assert (np.abs(np.concatenate(drawn, axis=1)) > ziggurat_nor_r).sum() > 1000
+    else:
+        assert np.concatenate(drawn, axis=1).min() < 1e-6
 
-    for seed in range(5):
-        ours, numpys = (np.random.Generator(np.random.PCG64(seed)) for _ in range(2))
-        out, expected = np.empty(200_000), np.empty(200_000)
-        fill(ours, out)  # 200,000 normals reach the ziggurat's rare tail path about 1,400 times
-        numpys.standard_normal(out=expected)
-        assert np.array_equal(out, expected)
-        assert np.array_equal(ours.standard_normal(7), numpys.standard_normal(7))  # the same state after
+
+def test_the_state_words_are_the_bit_generators_and_refuse_another_kind():
+    bit_generator = np.random.PCG64(11)
+    state = bit_generator.state["state"]
+    hi, lo, inc_hi, inc_lo = (int(w) for w in pcg64.state_of(bit_generator))
+    assert ((hi << 64) | lo, (inc_hi << 64) | inc_lo) == (state["state"], state["inc"])
+    with pytest.raises(TypeError, match="PCG64"):
+        pcg64.state_of(np.random.MT19937(11))

@@ -1,18 +1,17 @@
 """Per-run random streams that do not depend on what else is in the batch.
 
-Each run owns two ``numpy.random.Generator`` (PCG64) streams spawned from its
-seed's ``SeedSequence``: one of uniform doubles and one of standard normals
-(the Generator's ziggurat, filled by compiled code with the same numbers:
-:mod:`harness.run.normals`). A draw of shape ``s`` for a batch of R runs takes the
-next ``prod(s)`` values of every run's stream and returns them as ``(R, *s)``.
-Because every run of a batch takes the same number of values per call, seed 17
+Each run owns two PCG64 streams spawned from its seed's ``SeedSequence``: one of uniform doubles and
+one of standard normals, exactly the numbers ``numpy.random.Generator(PCG64(child))`` gives with
+``random`` and ``standard_normal`` (produced by compiled code: :mod:`harness.run.pcg64`). A draw of
+shape ``s`` for a batch of R runs takes the next ``prod(s)`` values of every run's stream and returns
+them as ``(R, *s)``. Because every run of a batch takes the same number of values per call, seed 17
 sees the same numbers alone or in a batch of 100, bit for bit.
 
-Values are produced a block at a time, written in place into one ``(R, block)``
-buffer (one generator call per run per block), and the other distributions are
-exact transforms of the uniforms, vectorised over the whole batch: Cauchy by
-``tan(pi (u - 1/2))``, integers by ``floor``, permutations by ``argsort``. So no
-draw loops over runs in Python except for the rare block refill.
+Values are produced a block at a time, written in place into one ``(R, block)`` buffer (one compiled
+call for all runs per block, the runs' generator states kept as words between blocks), and the other
+distributions are exact transforms of the uniforms, vectorised over the whole batch: Cauchy by
+``tan(pi (u - 1/2))``, integers by ``floor``, permutations by ``argsort``. So no draw loops over runs in
+Python.
 """
 
 from __future__ import annotations
@@ -21,31 +20,29 @@ import math
 
 import numpy as np
 
-
-def _standard_normals(g, out) -> None:
-    """``g.standard_normal(out=out)``, the same numbers, compiled (:mod:`harness.run.normals`)."""
-    from harness.run.normals import fill  # numba loads on the first block of normals
-
-    fill(g, out)
+from harness.run import pcg64
 
 
 class _Stream:
-    """One buffered stream per run: ``take(n)`` is the next n values of every run, ``(R, n)``."""
+    """One buffered stream per run: ``take(n)`` is the next n values of every run, ``(R, n)``.
 
-    def __init__(self, generators, fill, block: int):
-        self._generators = generators
+    ``states`` (R, 4) are the runs' PCG64 words (:func:`harness.run.pcg64.state_of`), advanced by
+    ``fill(states, out)`` as it writes the next numbers of every run into the rows of ``out``.
+    """
+
+    def __init__(self, states: np.ndarray, fill, block: int):
+        self._states = states
         self._fill = fill
-        self._buffer = np.empty((len(generators), block))
+        self._buffer = np.empty((len(states), block))
         self._pos = block
 
     def take(self, n: int) -> np.ndarray:
         width = self._buffer.shape[1]
         if self._pos + n > width:
             rest = width - self._pos
-            fresh = np.empty((len(self._generators), max(width, n + rest)))
+            fresh = np.empty((len(self._states), max(width, n + rest)))
             fresh[:, :rest] = self._buffer[:, self._pos :]
-            for g, row in zip(self._generators, fresh):
-                self._fill(g, row[rest:])
+            self._fill(self._states, fresh[:, rest:])
             self._buffer, self._pos = fresh, 0
         out = self._buffer[:, self._pos : self._pos + n]
         self._pos += n
@@ -57,11 +54,10 @@ class Streams:
 
     def __init__(self, seeds, block: int = 4096):
         self.seeds = tuple(int(s) for s in seeds)
-        children = [np.random.SeedSequence(s).spawn(2) for s in self.seeds]
-        self._uniforms = _Stream([np.random.Generator(np.random.PCG64(c[0])) for c in children],
-                                 lambda g, out: g.random(out=out), block)
-        self._normals = _Stream([np.random.Generator(np.random.PCG64(c[1])) for c in children],
-                                _standard_normals, block)
+        words = np.array([[pcg64.state_of(np.random.PCG64(child)) for child in np.random.SeedSequence(s).spawn(2)]
+                          for s in self.seeds], dtype=np.uint64).reshape(-1, 2, 4)  # (R, stream, word)
+        self._uniforms = _Stream(words[:, 0].copy(), pcg64.fill_uniforms, block)
+        self._normals = _Stream(words[:, 1].copy(), pcg64.fill_normals, block)
 
     @property
     def n_runs(self) -> int:

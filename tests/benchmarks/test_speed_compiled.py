@@ -1,8 +1,9 @@
 """What the compiled hot spots buy over their NumPy (or interpreted) references (pytest-benchmark).
 
 ``python -m pytest tests/benchmarks/test_speed_compiled.py``: HHO's in-place sweep (``hho_fused``,
-numba) against :meth:`HHO.in_place_reference` on the same states; the normal-number fill
-(``harness.run.normals``) against ``Generator.standard_normal``; the fixed-dimension functions
+numba) against :meth:`HHO.in_place_reference` on the same states; the block fills of uniforms and
+normals (``harness.run.pcg64``) against ``Generator.random`` and ``Generator.standard_normal`` run by run;
+the fixed-dimension functions
 (``problems.classical_kernels``) against their NumPy definitions, on one point per run (HHO's dives)
 and on a whole population; the horizon cost under Eq. 53 (``problems.trajectory.compiled``) against
 its NumPy path; and an IPOPT-NMPC step with the NLP as compiled C (``optimizers.exact.codegen``)
@@ -20,7 +21,7 @@ import pytest
 
 import problems
 from harness.bench.costs import hho_mid_run
-from harness.run.normals import fill
+from harness.run import pcg64
 from harness.run.numerics import cpu_model
 from problems import classical
 from problems import trajectory as tr
@@ -48,21 +49,26 @@ def test_hho_compiled_sweep_against_the_numpy_reference(benchmark):
     against(benchmark, hho.in_place_sweep, hho.in_place_reference, (ctx, state, plan), rounds=10)
 
 
-@pytest.mark.parametrize("size", [4096, 1_000_000])
-def test_compiled_normals_against_the_generator(benchmark, size):
-    ours, numpys = np.random.Generator(np.random.PCG64(3)), np.random.Generator(np.random.PCG64(3))
-    out, expected = np.empty(size), np.empty(size)
+@pytest.mark.parametrize("kind", ["random", "standard_normal"])
+@pytest.mark.parametrize("runs", [1, 100])
+def test_compiled_fills_against_the_generators(benchmark, kind, runs):
+    """One block of :class:`~harness.run.streams.Streams` (4,096 numbers per run) for 1 and 100 runs."""
+    fill = {"random": pcg64.fill_uniforms, "standard_normal": pcg64.fill_normals}[kind]
+    numpys = [np.random.Generator(np.random.PCG64(seed)) for seed in range(runs)]
+    states = np.array([pcg64.state_of(np.random.PCG64(seed)) for seed in range(runs)])
+    out, expected = np.empty((runs, 4096)), np.empty((runs, 4096))
 
     def compiled():
-        fill(ours, out)
+        fill(states, out)
         return out
 
     def numpy():
-        numpys.standard_normal(out=expected)
+        for g, row in zip(numpys, expected):
+            getattr(g, kind)(out=row)
         return expected
 
-    against(benchmark, compiled, numpy, (), rounds=50)  # the two generators advance in lockstep
-    benchmark.extra_info["ns_per_number"] = benchmark.stats.stats.median / size * 1e9
+    against(benchmark, compiled, numpy, (), rounds=50)  # the two sides advance in lockstep
+    benchmark.extra_info["ns_per_number"] = benchmark.stats.stats.median / out.size * 1e9
 
 
 DEFINITIONS = {"f10": classical.goldstein_price, "f12": partial(classical.hartman, c=classical.HARTMAN_C,
