@@ -16,13 +16,20 @@ doubled (``popsize = incpopsize * es.sp.popsize``, as fmin2 does), at most ``res
 
 What the adapter chooses (pycma leaves it to the caller):
 
-- ``x0``: uniform in the box, drawn from the run's own generator, at the start and at each restart
-  (pycma's fmin2: "to restart from different points (recommended), pass x0 as a callable"). When the
-  harness hands starting points (``minimize(initial=...)``), the first is the first run's ``x0`` (the
-  harness evaluates it before ``init``: CMA-ES never evaluates its mean before it stops).
+- ``x0`` (``x0 = "uniform"``, the default): uniform in the box, drawn from the run's own generator, at
+  the start and at each restart (pycma's fmin2: "to restart from different points (recommended), pass
+  x0 as a callable"). ``x0 = "centre"`` is COCO's convention (its example experiment calls
+  ``cma.fmin2(problem, problem.initial_solution_proposal, 2, ...)``; cocoex's
+  ``Problem.initial_solution_proposal``): the box centre at the start, and at each restart a point
+  drawn coordinate-wise as the mean of two uniforms in the box (a triangular law peaked at the
+  centre). On the classical functions, whose optimum is the origin, a centre start is a centre bias,
+  so it is not the default; docs/bbob.md gives its measured difference on BBOB. When the harness
+  hands starting points (``minimize(initial=...)``), the first is the first run's ``x0`` (the harness
+  evaluates it before ``init``: CMA-ES never evaluates its mean before it stops).
 - ``sigma0``: ``sigma0 * (upper - lower)``, default a quarter of the box width (pycma's fmin2
-  docstring: "sigma0 should be about 1/4th of the search domain width"). A box with unequal widths
-  passes ``sigma0`` with pycma's ``CMA_stds = upper - lower`` (per-coordinate multipliers).
+  docstring: "sigma0 should be about 1/4th of the search domain width"; 2.5 on BBOB's [-5, 5], where
+  COCO's example takes 2, ``sigma0 = 0.2``). A box with unequal widths passes ``sigma0`` with pycma's
+  ``CMA_stds = upper - lower`` (per-coordinate multipliers).
 - Bounds: pycma's ``bounds=[lower, upper]`` option with its default ``BoundaryHandler``,
   ``BoundTransform`` (a piecewise quadratic-linear map of the search space into the box): every point
   ``ask`` returns lies in the box (``in_bounds``), and ``tell`` takes it back.
@@ -50,8 +57,11 @@ from typing import Any
 import numpy as np
 
 from optimizers.adapters.base import AskTell, implementation_version, library_label, require, uniform_in_box
+from optimizers.base import KEYED_WHEN_SET
 from optimizers.registry import register
 
+#: Where a run starts (and restarts): ``x0``'s values.
+STARTS = ("uniform", "centre")
 #: Options the adapter sets itself (bounds, seeding, quiet); ``options`` may not override them.
 OWN_OPTIONS = frozenset({"bounds", "randn", "seed", "popsize", "verbose", "verb_log", "verb_disp", "CMA_stds"})
 
@@ -82,7 +92,8 @@ class CMAES(AskTell):
         ``pop_size`` is not used (an experiment's ``pop_size = 30`` is the swarms' N, not CMA-ES's λ):
         set ``popsize`` in the algorithm's ``params`` to change λ.
     sigma0 : float
-        Initial step size as a fraction of the box width (0.25: pycma's fmin2 recommendation).
+        Initial step size as a fraction of the box width (0.25: pycma's fmin2 recommendation; COCO's
+        example experiment on BBOB's [-5, 5]: 0.2).
     restarts : int
         IPOP restarts when an instance stops (0: plain CMA-ES; IPOP-CMA-ES: 9, pycma's
         ``restarts=True`` default); each doubles the population (``incpopsize``).
@@ -93,6 +104,10 @@ class CMAES(AskTell):
     options : dict or None
         Further pycma options (``{"CMA_active": False}``), passed as given; the ones listed in
         ``OWN_OPTIONS`` are the adapter's.
+    x0 : str
+        Where a run starts and restarts: ``"uniform"`` (default) uniform in the box; ``"centre"``
+        COCO's ``initial_solution_proposal``, the box centre, then at each restart the mean of two
+        uniform points per coordinate. In a run's key only when not the default.
     """
 
     popsize: int | None = None
@@ -101,6 +116,7 @@ class CMAES(AskTell):
     incpopsize: float = 2.0
     eval_final_mean: bool = True
     options: dict | None = None
+    x0: str = dataclasses.field(default="uniform", metadata=KEYED_WHEN_SET)
 
     version = implementation_version("1", "cma")
     library = library_label("cma")
@@ -115,6 +131,8 @@ class CMAES(AskTell):
             raise ValueError(f"restarts must be a non-negative integer, got {self.restarts!r}")
         if not (isinstance(self.incpopsize, (int, float)) and self.incpopsize >= 1):
             raise ValueError(f"incpopsize must be >= 1, got {self.incpopsize!r}")
+        if self.x0 not in STARTS:
+            raise ValueError(f"x0 must be one of {', '.join(map(repr, STARTS))}, got {self.x0!r}")
         if self.options is not None:
             if not isinstance(self.options, dict):
                 raise ValueError(f"options must be a dict of pycma options, got {self.options!r}")
@@ -132,9 +150,18 @@ class CMAES(AskTell):
 
     def _start(self, ctx, r: int, seeds) -> _Run:
         run = _Run(np.random.Generator(np.random.PCG64(int(seeds[0]))), ctx.lower, ctx.upper)
-        x0 = ctx.initial[r, 0] if ctx.initial is not None else uniform_in_box(run.rng, run.lower, run.upper)
+        x0 = ctx.initial[r, 0] if ctx.initial is not None else self._x0(run, restart=False)
         self._new_instance(run, x0, self.popsize)
         return run
+
+    def _x0(self, run: _Run, restart: bool) -> np.ndarray:
+        """Where a run's instance starts: uniform in the box, or COCO's proposal (the centre first, then
+        coordinate-wise the mean of two uniform points: cocoex's ``initial_solution_proposal``)."""
+        if self.x0 == "uniform":
+            return uniform_in_box(run.rng, run.lower, run.upper)
+        if not restart:
+            return 0.5 * (run.lower + run.upper)
+        return 0.5 * (uniform_in_box(run.rng, run.lower, run.upper) + uniform_in_box(run.rng, run.lower, run.upper))
 
     def _new_instance(self, run: _Run, x0, popsize) -> None:
         import cma
@@ -188,7 +215,7 @@ class CMAES(AskTell):
         if run.irun < self.restarts:
             run.irun += 1
             popsize = int(self.incpopsize * es.sp.popsize)  # fmin2: opts['popsize'] = incpopsize * es.sp.popsize
-            self._new_instance(run, uniform_in_box(run.rng, run.lower, run.upper), popsize)
+            self._new_instance(run, self._x0(run, restart=True), popsize)
         else:
             run.es = None
 
