@@ -56,7 +56,8 @@ BATCH_SIZE = {"benchmark": 100, "trajectory": 20}  # seeds per task; a trajector
 # Options that belong to one kind of experiment (dest -> flag); given for the other kind, they are an error.
 TRAJECTORY_ONLY = {"controllers": "--controllers", "duration": "--duration", "iterations": "--iterations",
                    "pop_size": "--pop-size", "horizon": "--horizon", "start": "--start",
-                   "no_reference": "--no-reference", "warm_start": "--warm-start"}
+                   "no_reference": "--no-reference", "reference_every": "--reference-every",
+                   "warm_start": "--warm-start"}
 BENCHMARK_REPORT_ONLY = {"reference": "--reference", "against": "--against", "iohprofiler": "--iohprofiler", "coco": "--coco",
                          "archive": "--archive"}
 
@@ -269,7 +270,10 @@ def _trajectory_options(p, group: bool = False) -> None:
     g.add_argument("--pop-size", type=int, help="metaheuristic population (default 30)")
     g.add_argument("--horizon", type=int, help="Np, predicted steps (default 10)")
     g.add_argument("--start", help="another UAV start for a scenario: --start=X,Y in metres")
-    g.add_argument("--no-reference", action="store_true", help="do not solve every visited state with IPOPT")
+    g.add_argument("--no-reference", action="store_true", help="do not solve the visited states with IPOPT")
+    g.add_argument("--reference-every", type=int, metavar="K",
+                   help="IPOPT solves the visited states of every K-th step only, for the optimality gap (default: "
+                        "the experiment's, 1 for a scenario)")
     g.add_argument("--warm-start", choices=WARM_STARTS,
                    help="the previous plan, shifted: evaluated first (default) or injected into the metaheuristics' "
                         "initial population")
@@ -327,7 +331,7 @@ def _trajectory_experiment(args) -> trajectory_experiments.TrajectoryExperiment:
     return trajectory_experiments.select(args.experiment, controllers=controllers, seeds=_seeds(args), start=start,
                                          no_reference=args.no_reference, duration=args.duration,
                                          iterations=args.iterations, pop_size=args.pop_size, horizon=args.horizon,
-                                         warm_start=args.warm_start)
+                                         warm_start=args.warm_start, reference_every=args.reference_every)
 
 
 def _open_store(path: Path, *, must_exist: bool = False) -> Store:
@@ -494,7 +498,7 @@ def cmd_trajectory_report(args) -> int:
     dataset, origin = trajectory_canonical.load(exp, args.store, source=args.data, root=args.results)
     _write_canonical(args, exp.name, dataset, origin, trajectory_canonical.write)
     out = args.out or Path("reports") / exp.name
-    paths = trajectory_report.write(exp, dataset, out)
+    paths = trajectory_report.write(exp, dataset, out, trajectory_report.full_gap(exp, args.results))
     print(paths[0].read_text())
     print(f"{exp.name}: {len(dataset.runs)} runs from {origin}; written to {', '.join(map(str, paths))}",
           file=sys.stderr)

@@ -78,7 +78,7 @@ def execute(task: Task) -> list[dict]:
         result = closed_loop(opt, task.scenario.build(), task.seeds, s.duration, iterations=s.iterations,
                              pop_size=s.pop_size, horizon=s.horizon, model=s.model_instance(),
                              cost=s.cost_instance(), reference=s.reference, segment_samples=s.segment_samples,
-                             warm_start=s.warm_start)
+                             warm_start=s.warm_start, reference_every=s.reference_every)
     except Exception:
         return failed_records(task, traceback.format_exc(limit=20))
     scenario = task.scenario.build()

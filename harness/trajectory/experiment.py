@@ -8,7 +8,8 @@ scenarios = ["posture1", "posture2"]   # or tables: {name = "posture3", start = 
 seeds = { start = 0, count = 20 }      # the metaheuristics' seeds (or a list)
 duration = 300                         # seconds of closed loop (a multiple of Ts)
 horizon = 10                           # Np
-reference = "IPOPT-NMPC"               # solves every visited state, for the optimality gap ("" for none)
+reference = "IPOPT-NMPC"               # solves the visited states, for the optimality gap ("" for none)
+reference_every = 1                    # k: the reference solves the states of steps 0, k, 2k, ... (default 1)
 warm_start = "evaluate"                # the previous plan, shifted: "evaluate" it first or "inject" it
                                        # into the metaheuristics' initial population
 segment_samples = 10                   # points per step checked for collisions
@@ -94,6 +95,7 @@ class LoopSettings:
     model_params: dict = dataclasses.field(default_factory=dict)
     cost: dict = dataclasses.field(default_factory=dict)
     reference: str | None = "IPOPT-NMPC"
+    reference_every: int = 1  # k: the reference solves every k-th visited state (harness.trajectory.loop)
     segment_samples: int = 10
     warm_start: str = "evaluate"  # or "inject" (harness.trajectory.loop)
 
@@ -106,7 +108,7 @@ class LoopSettings:
     def validate(self) -> None:
         trajectory.HorizonProblem("posture1", self.horizon, self.model_instance(), self.cost_instance())
         for label, value in (("iterations", self.iterations), ("pop_size", self.pop_size),
-                             ("segment_samples", self.segment_samples)):
+                             ("segment_samples", self.segment_samples), ("reference_every", self.reference_every)):
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ExperimentError(f"{label} must be a positive integer, got {value!r}")
         if isinstance(self.duration, bool) or not isinstance(self.duration, (int, float)) or self.duration <= 0:
@@ -218,7 +220,7 @@ def select(name: str, *, controllers=None, seeds=None, start: tuple[float, float
     return exp.with_settings(**changes) if changes else exp
 
 
-_KEYS = {"kind", "name", "description", "scenarios", "seeds", "duration", "horizon", "reference",
+_KEYS = {"kind", "name", "description", "scenarios", "seeds", "duration", "horizon", "reference", "reference_every",
          "segment_samples", "warm_start", "budget", "model", "cost", "controllers"}
 
 
@@ -242,7 +244,7 @@ def _build(data: dict, text: str, origin: str) -> TrajectoryExperiment:
         duration=data.get("duration", 300.0), horizon=data.get("horizon", 10),
         iterations=budget.get("iterations", 50), pop_size=budget.get("pop_size", 30),
         model=model.get("name", "eq53"), model_params=dict(model.get("params", {})), cost=dict(data.get("cost", {})),
-        reference=reference, segment_samples=data.get("segment_samples", 10),
+        reference=reference, reference_every=data.get("reference_every", 1), segment_samples=data.get("segment_samples", 10),
         warm_start=data.get("warm_start", "evaluate"),
     )
     settings.validate()
@@ -322,6 +324,8 @@ def run_spec(controller: ControllerSpec, scenario: ScenarioSpec, settings: LoopS
         spec.update(iterations=settings.iterations, pop_size=settings.pop_size)
         if settings.warm_start != "evaluate":  # the default is in no key, so every stored key stays
             spec.update(warm_start=settings.warm_start)
+    if settings.reference_every != 1 and settings.reference is not None and opt != optimizers.get(settings.reference):
+        spec.update(reference_every=settings.reference_every)  # as warm_start; moot for its own reference
     return spec
 
 

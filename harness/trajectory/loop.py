@@ -22,8 +22,11 @@ Two kinds of controller share one small interface (``spec``, ``supports``, ``sta
 - an exact solver (``kind = "exact"``) runs through its session (built once, warm-started per run).
 
 Every plan is scored with the problem's exact NumPy cost, so objectives compare like for like, and
-with ``reference="IPOPT-NMPC"`` IPOPT also solves every state the controller visits, for the
-per-step optimality gap.
+with ``reference="IPOPT-NMPC"`` IPOPT also solves the states the controller visits, for the per-step
+optimality gap: every state, or with ``reference_every=k`` those of steps 0, k, 2k, ... (the
+reference's own warm start then shifted by k stages); the steps without a reference have NaN in
+``reference_objective`` and ``reference_solve_s`` (and False in ``reference_success``). An exact
+controller that is its own reference carries one at every step, for free.
 """
 
 from __future__ import annotations
@@ -117,13 +120,15 @@ class MetaheuristicController:
 
 
 class ExactController:
-    """A registered exact solver, through its session (built once, warm-started per run)."""
+    """A registered exact solver, through its session (built once, warm-started per run from its
+    last solve, shifted by the steps since: one, unless it solves every k-th step only)."""
 
     kind = "exact"
 
     def __init__(self, optimizer):
         self.name, self.optimizer = resolve_optimizer(optimizer)
         self.session = None
+        self.last_step: int | None = None
 
     def spec(self) -> dict:
         return {"controller": self.name, "version": type(self.optimizer).version, "params": self.optimizer.key_params()}
@@ -132,10 +137,12 @@ class ExactController:
         return self.optimizer.supports(problem)
 
     def start(self, problem, seeds) -> None:
-        self.session = self.optimizer.session(problem)
+        self.session, self.last_step = self.optimizer.session(problem), None
 
     def plan(self, problem, step: int) -> StepPlan:
-        return self._scored(problem, self.session.solve(problem))
+        stages = 1 if self.last_step is None else step - self.last_step
+        self.last_step = step
+        return self._scored(problem, self.session.solve(problem, stages=stages))
 
     def polish(self, problem, controls) -> StepPlan:
         """A one-off solve from ``controls`` (another controller's plan), leaving the memory alone."""
@@ -173,7 +180,8 @@ class Trajectory:
     solve_s, objective, evaluations, iterations, success (R, K); reference_objective,
     reference_solve_s, reference_success (R, K): the exact cost of the reference's (IPOPT's) best
     plan from the same state, the time of its own warm-started solve, and whether it converged
-    (NaN / False without a reference; see :func:`_reference`).
+    (NaN / False at a step without one, :func:`~harness.trajectory.summary.referenced`; see
+    :func:`_reference`).
     """
 
     controller: str
@@ -238,6 +246,7 @@ def closed_loop(
     reference: str | None = "IPOPT-NMPC",
     segment_samples: int = 10,
     warm_start: str = "evaluate",
+    reference_every: int = 1,
 ) -> Trajectory:
     """Run ``controller`` on ``scenario`` for ``duration`` seconds, one closed loop per seed.
 
@@ -251,7 +260,8 @@ def closed_loop(
         One closed loop per seed, all in one lockstep batch.
     duration : seconds to simulate (the paper: 300), a whole number of steps Ts.
     horizon : Np (ours: 10). model, cost : of the horizon problem.
-    reference : an exact solver that also solves every visited state (None: no gap).
+    reference : an exact solver that also solves the visited states (None: no gap).
+    reference_every : k, the reference solves the states of steps 0, k, 2k, ... (1: every state).
     segment_samples : points per step at which the straight path between states is checked.
     warm_start : how a metaheuristic gets the previous plan shifted by one stage: ``"evaluate"``
         (evaluated first, into the record; the default) or ``"inject"`` (the first individual of its
@@ -269,8 +279,9 @@ def closed_loop(
     K = int(round(duration / Ts))
     if not np.isfinite(duration) or K < 1 or abs(K * Ts - duration) > 1e-9 * max(1.0, duration):
         raise LoopError(f"duration must be a positive multiple of Ts = {Ts:g} s, got {duration!r}")
-    if isinstance(segment_samples, bool) or not isinstance(segment_samples, (int, np.integer)) or segment_samples < 1:
-        raise LoopError(f"segment_samples must be a positive integer, got {segment_samples!r}")
+    for label, value in (("segment_samples", segment_samples), ("reference_every", reference_every)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise LoopError(f"{label} must be a positive integer, got {value!r}")
     own = reference is not None and ctrl.kind == "exact" and ctrl.optimizer == resolve_optimizer(reference)[1]
     shadow = None
     if reference is not None and not own:
@@ -301,7 +312,7 @@ def closed_loop(
         if own:
             per_step["reference_objective"][:, k], per_step["reference_solve_s"][:, k] = plan.objective, plan.solve_s
             reference_success[:, k] = plan.success
-        elif shadow is not None:
+        elif shadow is not None and k % reference_every == 0:
             ref = _reference(shadow, here, k, plan.controls)
             per_step["reference_objective"][:, k], per_step["reference_solve_s"][:, k] = ref.objective, ref.solve_s
             reference_success[:, k] = ref.success

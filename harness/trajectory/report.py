@@ -6,6 +6,7 @@ each run's metrics (:func:`~harness.trajectory.summary.run_summary`).
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import math
 from pathlib import Path
@@ -16,8 +17,9 @@ import pandas as pd
 from harness.report import figures, leaderboard
 from harness.trajectory import canonical
 from harness.trajectory.canonical import Dataset
+from harness.trajectory import experiment as experiments
 from harness.trajectory.experiment import TrajectoryExperiment
-from harness.trajectory.summary import holding
+from harness.trajectory.summary import TIGHT_GAP, holding
 
 
 def summary_table(runs: pd.DataFrame) -> pd.DataFrame:
@@ -82,7 +84,8 @@ TABLE_COLUMNS = (
     ("error_0", "e(0) m", 2), ("error_77", "e(77 s) m", 2), ("error_200", "e(200 s) m", 3),
     ("error_end", "e(end) m", 3), ("reduction_77", "e0/e77", 1), ("reduction_200", "e0/e200", 1),
     ("min_clearance_m", "min clearance m", 0), ("collisions_total", "collisions", None),
-    ("gap_median", "gap median", 3), ("gap_p95", "gap p95", 3), ("objective_ratio", "ΣJ/ΣJ_IPOPT", 3),
+    ("gap_median", "gap median", 3), ("gap_p95", "gap p95", 3), ("gap_share_1e-6", "gap ≤ 1e-6", 2),
+    ("objective_ratio", "ΣJ/ΣJ_IPOPT", 3),
     ("reference_success_rate", "IPOPT ok", 3), ("evaluations_median", "evals/step", 0),
     ("success_rate", "solver success", 3),
 )
@@ -245,6 +248,8 @@ NOTES = """
 - Optimality gap: J − J_IPOPT per step, both scored with the exact cost, on the very state the
   controller visited; IPOPT's value there is the better of its own warm-started solve (what IPOPT-NMPC
   would do in that place) and a solve started from the controller's plan, over converged solves.
+  With `reference_every = k` IPOPT solves the states of steps 0, k, 2k, ... only (its own warm start
+  then shifted by k stages); the closed loops are the same, only the steps the gap is taken on change.
 """
 
 #: The issue's targets: postures where |delta| must reach the optimum before 200 s, and the error
@@ -285,15 +290,75 @@ def _groups(exp: TrajectoryExperiment, dataset: Dataset, label: str) -> list[tup
     return [(name, g) for name, g in groups if g]
 
 
-def markdown(exp: TrajectoryExperiment, dataset: Dataset) -> str:
+def full_gap(exp: TrajectoryExperiment, root: Path = canonical.DEFAULT_ROOT) -> tuple[str, Dataset] | None:
+    """``(name, dataset)`` of the built-in experiment whose closed loops are ``exp``'s with the reference at
+    every step (``reference_every = 1``, all else equal), from its canonical data in ``root``; None when
+    ``exp`` has a reference at every step already, or no such data are committed."""
+    s = exp.settings
+    if s.reference is None or s.reference_every == 1:
+        return None
+    wanted = dataclasses.replace(s, reference_every=1)
+    for name in experiments.builtin_names():
+        other = experiments.load(name)
+        if (other.settings == wanted and other.scenarios == exp.scenarios and other.controllers == exp.controllers
+                and (Path(root) / name / "meta.json").exists()):
+            return name, canonical.read(Path(root) / name).select(exp)
+    return None
+
+
+#: The gap statistics compared between every step and every k-th step: (metric, title, digits).
+GAP_METRICS = (("gap_median", "gap median", 4), ("gap_p95", "gap p95", 4), ("gap_share_1e-6", "gap ≤ 1e-6", 3))
+
+
+def sampling_section(exp: TrajectoryExperiment, dataset: Dataset, full: tuple[str, Dataset]) -> str:
+    """How the gap statistics move between IPOPT on every step (``full``'s runs) and on every k-th
+    (``dataset``'s), on the same closed loops: per scenario and controller, the medians over seeds at
+    both samplings and the largest difference of one seed's value."""
+    name, other = full
+    k = exp.settings.reference_every
+    here, there = (_metrics(d).set_index(["scenario_label", "label", "seed"]) for d in (dataset, other))
+    common = here.index.intersection(there.index, sort=False)
+    a, b = there.loc[common], here.loc[common]
+    out = io.StringIO()
+    out.write(f"\n## The gap on every {k}th step against every step\n\n"
+              f"IPOPT solves the states of every {k}th step here (`reference_every = {k}`), of every step in "
+              f"`{name}` (its canonical data: `results/{name}`). The closed loops are the same; per scenario and "
+              f"controller, the median over seeds of each run's statistic on every step → on every {k}th, and "
+              f"the largest change of one seed's ({len(common)} runs in both).\n\n")
+    out.write("| scenario | controller | " + " | ".join(f"{title}: all → 1/{k} (max Δ)" for _, title, _ in GAP_METRICS)
+              + " |\n|---|---|" + "---:|" * len(GAP_METRICS) + "\n")
+    for (scenario, label), rows in a.groupby(level=[0, 1], sort=False):
+        cells = []
+        for metric, _, digits in GAP_METRICS:
+            x, y = rows[metric], b.loc[rows.index, metric]
+            cells.append(f"{_fmt(float(x.median()), digits)} → {_fmt(float(y.median()), digits)} "
+                         f"({_fmt(float((y - x).abs().max()), digits)})")
+        out.write(f"| {scenario} | {label} | " + " | ".join(cells) + " |\n")
+    largest = {metric: _fmt(float((b[metric] - a[metric]).abs().max()), digits) for metric, _, digits in GAP_METRICS}
+    out.write(f"\nOver all {len(common)} runs, the largest change of one seed's gap median is {largest['gap_median']}, "
+              f"of its p95 {largest['gap_p95']}, of its share within {TIGHT_GAP:g} {largest['gap_share_1e-6']}.\n")
+    return out.getvalue()
+
+
+def _metrics(dataset: Dataset) -> pd.DataFrame:
+    """One row per finished run: its labels, seed and metrics."""
+    ok = dataset.ok()
+    return pd.concat([ok[["scenario_label", "label", "seed"]], pd.DataFrame(list(ok["summary"]), index=ok.index)],
+                     axis=1)
+
+
+def markdown(exp: TrajectoryExperiment, dataset: Dataset, full: tuple[str, Dataset] | None = None) -> str:
     """The report of ``exp`` from ``dataset``: per scenario its figure (:func:`write` draws them) and the
-    table of metrics."""
+    table of metrics; with ``full`` (:func:`full_gap`), how its gap statistics move against IPOPT on
+    every step."""
     runs = dataset.runs
     text = io.StringIO()
     s = exp.settings
     text.write(f"# {exp.name}\n\n{exp.description}\n\n")
+    sampling = "" if s.reference is None or s.reference_every == 1 else \
+        f" on the states of every {s.reference_every}th step (steps 0, {s.reference_every}, {2 * s.reference_every}, ...)"
     text.write(f"Closed loop {s.duration:g} s, Np = {s.horizon}, error model {s.model}; metaheuristics "
-               f"{s.iterations} iterations x population {s.pop_size} per step; reference {s.reference}.\n")
+               f"{s.iterations} iterations x population {s.pop_size} per step; reference {s.reference}{sampling}.\n")
     text.write(f"\nWarm start ({s.warm_start}): {WARM_START_TEXT[s.warm_start]}\n")
     if exp.missing:
         text.write(f"\nMissing (named by the experiment but not registered): "
@@ -314,6 +379,8 @@ def markdown(exp: TrajectoryExperiment, dataset: Dataset) -> str:
         if _groups(exp, dataset, sc.label):
             text.write(f"![{sc.label}]({sc.label}.png) ([svg]({sc.label}.svg))\n\n")
         text.write(markdown_table(table, sc.label))
+    if full is not None:
+        text.write(sampling_section(exp, dataset, full))
     text.write(NOTES)
     return text.getvalue()
 
@@ -334,13 +401,14 @@ def timings(exp: TrajectoryExperiment, dataset: Dataset) -> str:
     return text.getvalue()
 
 
-def write(exp: TrajectoryExperiment, dataset: Dataset, out_dir) -> list[Path]:
-    """``index.md`` (:func:`markdown`), ``timings.md`` (:func:`timings`) and each scenario's figure
-    (PNG and SVG) in ``out_dir``."""
+def write(exp: TrajectoryExperiment, dataset: Dataset, out_dir, full: tuple[str, Dataset] | None = None
+          ) -> list[Path]:
+    """``index.md`` (:func:`markdown`, with ``full`` as there), ``timings.md`` (:func:`timings`) and each
+    scenario's figure (PNG and SVG) in ``out_dir``."""
     out_dir = Path(out_dir)
     paths = [out_dir / "index.md", out_dir / "timings.md"]
     out_dir.mkdir(parents=True, exist_ok=True)
-    paths[0].write_text(markdown(exp, dataset))
+    paths[0].write_text(markdown(exp, dataset, full))
     paths[1].write_text(timings(exp, dataset))
     for sc in exp.scenarios:
         groups = _groups(exp, dataset, sc.label)

@@ -13,8 +13,10 @@ when it is reported:
 - ``objective_mean``: the exact horizon cost per step; ``gap_median``, ``gap_p95``: per-step
   optimality gap J - J_IPOPT against IPOPT solved on the same state (the better of its own
   warm-started solve and a solve from the controller's plan; negative: better than IPOPT's local
-  optimum), over the steps where IPOPT converged (``reference_success_rate``);
-  ``objective_ratio``: sum J / sum J_IPOPT over those steps; ``time_ratio``: median time per step
+  optimum), over the steps that carry a reference (``reference_steps``: all, or every k-th with
+  ``reference_every = k``) where IPOPT converged (``reference_success_rate``: the share of those
+  steps); ``gap_share_1e-6``: the share of them within 1e-6 of IPOPT (J - J_IPOPT <= 1e-6);
+  ``objective_ratio``: sum J / sum J_IPOPT over them; ``time_ratio``: median time per step
   over IPOPT's median on the same states;
 - ``evaluations_median``, ``iterations_median``, ``success_rate``.
 
@@ -30,7 +32,8 @@ import numpy as np
 
 FORM_DEG = 2.0
 CHECKPOINTS = (77.0, 200.0)
-COUNTS = ("collisions",)  # the integer metrics; the rest are floats
+COUNTS = ("collisions", "reference_steps")  # the integer metrics; the rest are floats
+TIGHT_GAP = 1e-6  # a step "within" IPOPT's local optimum: J - J_IPOPT <= TIGHT_GAP
 
 
 def _first_time(mask: np.ndarray, t: np.ndarray) -> float:
@@ -60,6 +63,12 @@ def holding(t: np.ndarray, delta: np.ndarray, optimum_deg: float | None) -> dict
     return {"held_share": share, "end_branch_deg": branch}
 
 
+def referenced(series: dict) -> np.ndarray:
+    """The steps of a run's series that carry a reference solve: those whose ``reference_objective`` is a
+    number (every step, or every k-th with ``reference_every = k``; none without a reference)."""
+    return ~np.isnan(np.asarray(series["reference_objective"], dtype=float))
+
+
 def run_summary(series: dict, scenario) -> dict:
     """The metrics of one run's series (see the module docstring)."""
     t, delta, error = series["t_s"], series["delta_deg"], series["error_m"]
@@ -85,11 +94,14 @@ def run_summary(series: dict, scenario) -> dict:
         e = float(np.interp(c, t, error)) if c <= t[-1] else math.nan
         out[f"error_{c:g}"] = e
         out[f"reduction_{c:g}"] = math.nan if math.isnan(e) else out["error_0"] / e if e > 0 else math.inf
-    solved = series["reference_success"].astype(bool)
+    carried = referenced(series)
+    solved = series["reference_success"].astype(bool) & carried
     gap = (J - ref)[solved]
-    out["reference_success_rate"] = float(np.mean(solved))
+    out["reference_steps"] = int(np.sum(carried))
+    out["reference_success_rate"] = float(np.sum(solved) / np.sum(carried)) if carried.any() else math.nan
     out["gap_median"] = float(np.median(gap)) if gap.size else math.nan
     out["gap_p95"] = float(np.percentile(gap, 95)) if gap.size else math.nan
+    out["gap_share_1e-6"] = float(np.mean(gap <= TIGHT_GAP)) if gap.size else math.nan
     out["objective_ratio"] = float(np.sum(J[solved]) / np.sum(ref[solved])) if gap.size and np.sum(ref[solved]) > 0 \
         else math.nan
     ref_time = series["reference_solve_s"][solved]

@@ -13,7 +13,8 @@ the same bits as CasADi's virtual machine, up to 1.3x faster).
 The NLP is built once per problem structure, with the current state, the target and the zones as
 parameters. Each run keeps its previous solution: the next solve starts from it shifted by one
 stage (controls shifted, the last repeated; states rolled out from the new state) with the
-multipliers shifted alike and ``warm_start_init_point``. The first solve of a run starts cold from
+multipliers shifted alike and ``warm_start_init_point`` (by as many stages as steps have passed, for
+a reference solved every k-th step only). The first solve of a run starts cold from
 the problem's warm start, and so does a run whose warm-started solve fails (IPOPT reports
 neither success nor an acceptable level). If that fails too, the shifted previous plan is
 returned (the receding-horizon fallback) with ``success`` False, and the run starts cold next time.
@@ -144,9 +145,10 @@ def _interleave(controls: np.ndarray, states: np.ndarray, scale: np.ndarray) -> 
     return np.concatenate([controls, states / scale], axis=1).ravel()
 
 
-def _shift(values: np.ndarray, block: int) -> np.ndarray:
-    """Drop the first stage block, repeat the last."""
-    return np.concatenate([values[block:], values[-block:]])
+def _shift(values: np.ndarray, block: int, stages: int = 1) -> np.ndarray:
+    """Drop the first ``stages`` stage blocks, repeat the last (all of them the last, past the horizon)."""
+    kept = values[min(stages * block, len(values) - block):]
+    return np.concatenate([kept, np.tile(values[-block:], (len(values) - len(kept)) // block)])
 
 
 class IpoptSession:
@@ -157,13 +159,13 @@ class IpoptSession:
         self.nlp = solver.build(problem)
         self.memory: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
-    def solve(self, problem, remember: bool = True) -> Plan:
+    def solve(self, problem, remember: bool = True, stages: int = 1) -> Plan:
         """Solve every run of ``problem`` at its current parameters.
 
-        A run with a remembered solution starts from it shifted, primal and dual; if that solve
-        fails, or without one, it starts cold from the problem's warm start. ``remember=False``
-        ignores and keeps the memory: a one-off solve from the problem's warm start (to polish
-        another controller's plan, say).
+        A run with a remembered solution starts from it shifted by ``stages`` (the steps since it was
+        solved), primal and dual; if that solve fails, or without one, it starts cold from the
+        problem's warm start. ``remember=False`` ignores and keeps the memory: a one-off solve from
+        the problem's warm start (to polish another controller's plan, say).
         """
         P, W = problem.parameters(), problem.warm_start()
         R, D = len(P), problem.dim
@@ -171,25 +173,25 @@ class IpoptSession:
         success, solve_s, status = np.zeros(R, dtype=bool), np.zeros(R), []
         for r in range(R):
             start = time.perf_counter()
-            controls[r], iterations[r], success[r], text = self._solve_run(problem, r, P[r], W[r], remember)
+            controls[r], iterations[r], success[r], text = self._solve_run(problem, r, P[r], W[r], remember, stages)
             solve_s[r] = time.perf_counter() - start
             status.append(text)
         return Plan(controls, iterations, success, solve_s, status)
 
-    def _attempts(self, problem, r: int, warm: np.ndarray, remember: bool):
+    def _attempts(self, problem, r: int, warm: np.ndarray, remember: bool, stages: int):
         """``(plan, multipliers or None)`` to start from, in order: the shifted memory, the warm start."""
         nlp, nu = self.nlp, problem.n_control
         remembered = self.memory.get(r) if remember else None
         if remembered is not None:
             w, lam_x, lam_g = remembered
-            plan = _shift(w.reshape(problem.horizon, nlp.stage_w)[:, :nu].ravel(), nu)
-            yield plan, (_shift(lam_x, nlp.stage_w), _shift(lam_g, nlp.stage_g))
+            plan = _shift(w.reshape(problem.horizon, nlp.stage_w)[:, :nu].ravel(), nu, stages)
+            yield plan, (_shift(lam_x, nlp.stage_w, stages), _shift(lam_g, nlp.stage_g, stages))
         yield np.asarray(warm, dtype=float), None
 
-    def _solve_run(self, problem, r: int, p: np.ndarray, warm: np.ndarray, remember: bool):
+    def _solve_run(self, problem, r: int, p: np.ndarray, warm: np.ndarray, remember: bool, stages: int):
         nlp, nu, scale = self.nlp, problem.n_control, np.asarray(problem.state_scale, dtype=float)
         iterations, text, fallback = 0, "no attempt", None
-        for plan, multipliers in self._attempts(problem, r, warm, remember):
+        for plan, multipliers in self._attempts(problem, r, warm, remember, stages):
             fallback = plan if fallback is None else fallback
             w0 = _interleave(plan.reshape(problem.horizon, nu), rollout(problem, p, plan)[1:], scale)
             solver = nlp.cold if multipliers is None else nlp.warm

@@ -159,8 +159,9 @@ class SCPSession:
             problem.n_state, problem.n_control, problem.horizon, self.lin.n_residual, self.lin.n_zones,
             solver.s_min, solver.rho))
 
-    def solve(self, problem, remember: bool = True) -> Plan:
-        """Solve every run of ``problem`` from its warm start (SCP keeps no memory between solves)."""
+    def solve(self, problem, remember: bool = True, stages: int = 1) -> Plan:
+        """Solve every run of ``problem`` from its warm start (SCP keeps no memory between solves, so
+        ``remember`` and ``stages``, the steps since the last solve, change nothing)."""
         P, W = problem.parameters(), problem.warm_start()
         R, D = len(P), problem.dim
         controls, iterations = np.empty((R, D)), np.zeros(R, dtype=np.int64)
