@@ -53,6 +53,7 @@ import dataclasses
 import numpy as np
 
 from optimizers.base import Optimizer
+from optimizers.metaheuristics import fused
 from optimizers.metaheuristics.common import Leader, scan
 from optimizers.registry import register
 
@@ -104,7 +105,10 @@ def encircling(leader, x, a: float, r1, r2, scratch=None):
 
 
 def hunting(x, alpha, beta, delta, a: float, r1, r2):
-    """Eq. (3.7): the mean of the three pulls, r1/r2 stacked (α, β, δ) on axis 1."""
+    """Eq. (3.7): the mean of the three pulls, r1/r2 stacked (α, β, δ) on axis 1.
+
+    The definition; :meth:`GWO.step` runs its compiled form, ``fused.gwo_hunting`` (the same numbers).
+    """
     scratch = np.empty(x.shape)
     x1 = encircling(alpha[:, None, :], x, a, r1[:, 0], r2[:, 0], scratch)
     x2 = encircling(beta[:, None, :], x, a, r1[:, 1], r2[:, 1], scratch)
@@ -135,7 +139,7 @@ class GWO(Optimizer):
         a = coefficient_a(ctx.t - 1, ctx.T)
         r1 = ctx.rng.random(3, ctx.pop_size, ctx.dim)
         r2 = ctx.rng.random(3, ctx.pop_size, ctx.dim)
-        x = hunting(s.x, s.alpha.pos, s.beta.pos, s.delta.pos, a, r1, r2)
+        x = fused.gwo_hunting(s.x, s.alpha.pos, s.beta.pos, s.delta.pos, a, r1, r2)  # hunting(), compiled
         return self.sweep(ctx, x, s.alpha, s.beta, s.delta)
 
     @staticmethod

@@ -58,6 +58,7 @@ import dataclasses
 import numpy as np
 
 from optimizers.base import Optimizer
+from optimizers.metaheuristics import fused
 from optimizers.metaheuristics.common import Leader, scan
 from optimizers.registry import register
 
@@ -79,7 +80,10 @@ def inertia(l: int, T: int, w_max: float, w_min: float) -> float:
 
 
 def velocity(v, x, pbest, gbest, w: float, c1: float, c2: float, r1, r2, v_max):
-    """Shi & Eberhart's velocity update, clamped above at Vmax, then below at -Vmax (PSO.m)."""
+    """Shi & Eberhart's velocity update, clamped above at Vmax, then below at -Vmax (PSO.m).
+
+    The definition; :meth:`PSO.step` runs its compiled form with the move, ``fused.pso_move``.
+    """
     new = np.multiply(w, v)  # (w v + c1 r1 (pbest - x)) + c2 r2 (gbest - x), in place in three arrays
     gap = np.subtract(pbest, x)
     weight = np.multiply(c1, r1)
@@ -149,8 +153,9 @@ class PSO(Optimizer):
         w = inertia(ctx.t, ctx.T, self.w_max, self.w_min)
         r1 = ctx.rng.random(ctx.pop_size, ctx.dim)
         r2 = ctx.rng.random(ctx.pop_size, ctx.dim)
-        v = velocity(s.v, s.x, s.pbest, s.gbest.pos[:, None, :], w, self.c1, self.c2, r1, r2, self.clamp(ctx))
-        return self.sweep(ctx, s.x + v, v, s.pbest, s.pbest_f, s.gbest)
+        # velocity() and the move x + v, compiled (the same numbers)
+        v, x = fused.pso_move(s.v, s.x, s.pbest, s.gbest.pos, w, self.c1, self.c2, r1, r2, self.clamp(ctx))
+        return self.sweep(ctx, x, v, s.pbest, s.pbest_f, s.gbest)
 
     @staticmethod
     def sweep(ctx, x, v, pbest, pbest_f, gbest: Leader) -> PSOState:

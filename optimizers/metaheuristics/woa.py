@@ -49,6 +49,7 @@ import dataclasses
 import numpy as np
 
 from optimizers.base import Optimizer
+from optimizers.metaheuristics import fused
 from optimizers.metaheuristics.common import Leader, scan
 from optimizers.registry import register
 
@@ -157,12 +158,17 @@ class WOA(Optimizer):
         A = 2 * a * r1 - a
         C = 2 * r2
         l = (a2 - 1) * u + 1
-        L = s.leader.pos[:, None, :]
         shrinking = p < 1 - self.p_spiral
+        x = fused.woa_sweep(s.x, s.leader.pos, A, C, l, self.b, shrinking, shrinking & (np.abs(A) >= 1), k)
+        return self.sweep(ctx, x, s.leader)
+
+    def reference_sweep(self, s: WOAState, A, C, l, shrinking, k) -> np.ndarray:
+        """The sweep of :meth:`step` in NumPy (:func:`spiral`, :func:`encircling`, :func:`in_place_search`): the
+        definition that ``fused.woa_sweep`` computes whale by whale, the same numbers."""
+        L = s.leader.pos[:, None, :]
         moved = spiral(L, s.x, l, self.b)
         np.copyto(moved, encircling(L, s.x, A, C), where=shrinking)
-        x = in_place_search(s.x, moved, k, shrinking & (np.abs(A) >= 1), A, C)
-        return self.sweep(ctx, x, s.leader)
+        return in_place_search(s.x, moved, k, shrinking & (np.abs(A) >= 1), A, C)
 
     @staticmethod
     def sweep(ctx, x, leader: Leader) -> WOAState:
