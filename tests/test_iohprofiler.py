@@ -8,7 +8,7 @@ import warnings
 import numpy as np
 import pytest
 
-from harness.report import canonical, coco, iohprofiler
+from harness.report import canonical, coco, fixed_target, iohprofiler
 from harness.run import execute, experiment
 from harness.run.store import Store
 from problems.bbob import instance_data
@@ -212,16 +212,23 @@ def test_the_rows_are_the_ones_cocoex_logger_writes(tmp_path, monkeypatch):
     assert len(logged[".dat"]) > 100 and logged[".dat"][-2][1] < 1e-8  # many targets, down past the precision
 
 
-def _first_reached(evals, delta, targets):
-    """The evaluations at which ``delta`` first reached each target (nan: never)."""
-    at = [np.flatnonzero(delta <= t) for t in targets]
-    return np.array([evals[i[0]] if len(i) else np.nan for i in at], dtype=float)
+def _first_hits(runs, meta, targets):
+    """Per run, as :func:`_ours` orders them, the evaluations at which it first reached each target (Δ of
+    ``targets``, among those it recorded; nan: never)."""
+    problems = iohprofiler.exported(meta)
+    column = [int(np.flatnonzero(fixed_target.RECORDED == t)[0]) for t in targets]
+    out = {}
+    for run in runs[runs["status"] == "ok"].itertuples():
+        p = problems[run.function]
+        hits = np.asarray(run.first_hits)[column].astype(float)
+        out.setdefault((run.algorithm, p.fid, p.dim), []).append(np.where(hits > 0, hits, np.nan))
+    return out
 
 
 def check_cocopp_reads(runs, meta, folder):
     """Export into ``folder``, read with cocopp's DataSetList and compare with ``runs``: instances,
-    evaluations used, final Δf, the evaluations each target was first reached at (.dat) and the Δf at
-    each budget (.tdat). Returns the DataSetList."""
+    evaluations used, final Δf, the evaluations each target was first reached at (the runs' first hits,
+    in the .dat) and the Δf at each budget (.tdat). Returns the DataSetList."""
     import cocopp  # tries the online data archive on import; without network it warns and goes on
 
     written = coco.write(runs, meta, folder)
@@ -233,12 +240,13 @@ def check_cocopp_reads(runs, meta, folder):
         by_set.setdefault((alg, fid, dim), []).extend((instance, *run) for run in of_instance)
     assert sorted((ds.algId, ds.funcId, ds.dim) for ds in sets) == sorted(by_set)
     targets = 10.0 ** np.arange(2, -9, -1)
+    hits = _first_hits(runs, meta, targets)
     for ds in sets:
         mine = by_set[ds.algId, ds.funcId, ds.dim]
         assert ds.instancenumbers == [m[0] for m in mine]
         assert ds.readmaxevals == [m[1] for m in mine]
         assert np.array_equal(ds.finalfunvals, [m[2] for m in mine])
-        expected = np.array([_first_reached(m[3], m[4], targets) for m in mine]).T
+        expected = np.array(hits[ds.algId, ds.funcId, ds.dim]).T
         assert np.array_equal(ds.detEvals(targets), expected, equal_nan=True)
         rows = [np.array(coco.budget_rows(m[3], m[4], m[1], ds.dim)) for m in mine]  # as cocoex's (above)
         for budget, *values in ds.funvals:  # before the first iteration's record: the opening row

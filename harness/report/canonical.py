@@ -199,6 +199,17 @@ def first_hits(column: pd.Series) -> np.ndarray:
     return np.stack([absent if h is None else h for h in column]) if len(column) else np.empty((0, len(absent)), np.int64)
 
 
+def recorded_hits(dataset: Dataset) -> dict:
+    """``{run: (M,) first hits against harness.run.targets.RECORDED}`` from a dataset's runtimes: a
+    ladder's runtime where the ladder has that Δ (0: never reached), -1 where it has not."""
+    ladder = {float(d): j for j, d in enumerate(dataset.meta["ladder"])}
+    column = np.array([ladder.get(float(d), -1) for d in fixed_target.RECORDED])
+    runtimes = dataset.runtimes.to_numpy(dtype=float)
+    hits = np.where(np.isfinite(runtimes), runtimes, 0).astype(np.int64)[:, np.maximum(column, 0)]
+    hits[:, column < 0] = -1
+    return dict(zip(dataset.runtimes.index, hits))
+
+
 def _positions(ok: pd.DataFrame) -> pd.DataFrame:
     """The long positions table of the finished runs ``ok`` (their ``best_x``), in run order."""
     ok = ok.sort_index()

@@ -20,11 +20,17 @@ A data block is the logger's header, ``% f evaluations | g evaluations | best no
 then rows ``evaluations 0 Δf f f``: no constraints are evaluated, and the harness records the
 best-so-far once per iteration, not each evaluation's value, so the measured fitness is the best-so-far
 (as in the logger's own last ``.tdat`` row), and no x is written (the logger omits it from 22 variables
-on; cocopp reads none). Rows are at the evaluation count an iteration ended on:
+on; cocopp reads none). What a run recorded: its best-so-far at the end of each iteration, and the
+evaluation at which it first reached each target f* + Δ of :data:`harness.run.targets.RECORDED` (the
+store's ``first_hits``; from canonical data, its ladder's runtimes):
 
-- ``.dat``: the iterations at which the best Δf first reached a new target 10^(k/20) (the logger's
-  default of 20 target triggers a decade, down to the precision 1e-8; Δf = 0 is one more), and the
-  run's last evaluation, as cocoex writes it;
+- ``.dat``: a row at each first hit, ``(evaluation, Δ)``: the evaluation is COCO's, so cocopp's
+  ``detEvals`` at those targets is our runtime and its aRT ours (``tests/test_coco.py``); the Δf there
+  is the target's Δ, an upper bound of the best Δf at that evaluation (the run records the
+  evaluation, not the value). Among them the iterations at which the best Δf first reached a new
+  target 10^(k/20) (the logger's default of 20 target triggers a decade, down to the precision 1e-8;
+  Δf = 0 is one more), and the run's last evaluation, as cocoex writes it; where the logger would write
+  a row inside an iteration at a level the run did not record, the row is at that iteration's end;
 - ``.tdat``: the iterations during which the run passed one of the logger's evaluation triggers,
   ⌊10^(i/20)⌋ and D·{1, 2, 5}·10^k, and the last evaluation.
 
@@ -48,6 +54,7 @@ import pandas as pd
 
 from harness.report import iohprofiler
 from harness.report.tables import seed_range
+from harness.run.targets import RECORDED
 from problems.bbob import instance_data, parse
 
 COCO_VERSION = "2.8.2"  # the cocoex whose output this mirrors
@@ -78,12 +85,30 @@ def levels(delta: np.ndarray) -> np.ndarray:
     return np.where(delta > 0, exponent, exponent - 1)
 
 
-def target_rows(rows: list[tuple[int, float]]) -> list[tuple[int, float]]:
-    """Of the improvement rows ``(evaluations, Δf)``, the first, those reaching a new target, and the last."""
+def target_rows(rows: list[tuple[int, float]], kept=frozenset()) -> list[tuple[int, float]]:
+    """Of the improvement rows ``(evaluations, Δf)``, the first, those reaching a new target, the last,
+    and those at the evaluations ``kept`` (the first hits)."""
     level = levels([v for _, v in rows])
     new = np.concatenate([[True], level[1:] < np.minimum.accumulate(level)[:-1]])
     new[-1] = True
-    return [row for row, keep in zip(rows, new) if keep]
+    return [row for row, keep in zip(rows, new) if keep or row[0] in kept]
+
+
+def with_first_hits(rows: list[tuple[int, float]], hits) -> list[tuple[int, float]]:
+    """The improvement rows ``(evaluations, Δf)`` (the last at the run's end) with a row ``(evaluation,
+    Δ)`` at each first hit of ``hits`` (an (M,) array of evaluations against :data:`RECORDED`'s Δ, 0 or
+    -1 for none), as one best-so-far: per evaluation its least Δf, and only rows below every earlier one,
+    the run's end kept."""
+    least: dict[int, float] = {}
+    for e, v in rows + [(int(h), float(d)) for h, d in zip(hits, RECORDED) if h > 0]:
+        least[e] = min(v, least.get(e, np.inf))
+    out, low = [], np.inf
+    for e in sorted(least):
+        if least[e] < low:
+            out.append((e, least[e]))
+            low = least[e]
+    end = rows[-1][0]
+    return out if out[-1][0] == end else out + [(end, low)]
 
 
 def evaluation_triggers(dim: int, up_to: int) -> np.ndarray:
@@ -139,7 +164,13 @@ def write(runs: pd.DataFrame, meta: dict, folder: Path) -> list[Path]:
                 evals, delta = np.asarray(run.trace_evals), problem.values(run.trace)
                 at_opt = fopt(problem, run.seed)
                 used = int(run.evals_used)
-                dat.append(block(target_rows(iohprofiler.improvements(evals, delta, used)), at_opt))
+                rows = iohprofiler.improvements(evals, delta, used)
+                hits = getattr(run, "first_hits", None)
+                if hits is None:
+                    dat.append(block(target_rows(rows), at_opt))
+                else:
+                    dat.append(block(target_rows(with_first_hits(rows, hits), {int(h) for h in hits if h > 0}),
+                                     at_opt))
                 tdat.append(block(budget_rows(evals, delta, used, dim), at_opt))
                 record.append(f"{problem.instance_of(run.seed)}:{used}|{float(problem.values(run.best_f)):.1e}")
             (base / data).with_suffix(".dat").write_text("\n".join(dat) + "\n")
@@ -149,7 +180,7 @@ def write(runs: pd.DataFrame, meta: dict, folder: Path) -> list[Path]:
                 f"suite = 'bbob', funcId = {function.fid}, DIM = {dim}, Precision = {PRECISION:.3e}, "
                 f"algId = '{alg}', coco_version = '{COCO_VERSION}', logger = 'bbob', data_format = '{DATA_FORMAT}'\n"
                 f"% {info['implementation']} version {info['version']}; experiment {experiment['name']}, "
-                f"seeds {seed_range(seeds)}; best-so-far recorded once per iteration\n"
+                f"seeds {seed_range(seeds)}; best-so-far recorded once per iteration, first hits of the targets\n"
                 f"{data.as_posix()}.dat, " + ", ".join(record))
         path = base / f"bbobexp_f{function.fid}.info"
         path.write_text("\n".join(entries) + "\n")

@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.report.canonical import collect
+from harness.report.canonical import collect, recorded_hits
 from harness.run.store import Store
 from problems.bbob import FUNCTIONS, parse
 
@@ -172,11 +172,14 @@ def _first_at(rows: list[tuple[int, float]]) -> int:
 
 
 def grid_runs(dataset) -> pd.DataFrame:
-    """A canonical dataset's finished runs with their grid traces as the arrays :func:`write` takes."""
+    """A canonical dataset's finished runs with their grid traces as the arrays :func:`write` takes, and
+    their runtimes as the first hits the COCO export writes (:func:`harness.report.canonical.recorded_hits`)."""
     traces = dataset.traces.groupby("run", sort=False)
     ok = dataset.ok()
+    hits = recorded_hits(dataset)
     return ok.assign(trace=[traces.get_group(i)["best_f"].to_numpy() for i in ok.index],
-                     trace_evals=[traces.get_group(i)["evals"].to_numpy() for i in ok.index])
+                     trace_evals=[traces.get_group(i)["evals"].to_numpy() for i in ok.index],
+                     first_hits=[hits.get(i) for i in ok.index])
 
 
 def runs_of(exp, dataset, store_path: Path | None = None) -> pd.DataFrame:
