@@ -64,6 +64,7 @@ import dataclasses
 import numpy as np
 
 from optimizers.base import Optimizer
+from optimizers.metaheuristics import fused
 from optimizers.metaheuristics.common import pick
 from optimizers.registry import register
 
@@ -131,6 +132,6 @@ class FOA(Optimizer):
     def osphresis(self, ctx, X_axis, Y_axis):
         """Steps 1-3: the flies' flights, their smell judgement values and smell concentrations."""
         N, D = ctx.pop_size, ctx.dim
-        X = flight(X_axis[:, None], ctx.rng.random(N, D), self.FR)
-        Y = flight(Y_axis[:, None], ctx.rng.random(N, D), self.FR)
-        return X, Y, ctx.evaluate(ctx.clip(smell_judgement(X, Y)))
+        u = ctx.rng.random(N, D)
+        X, Y, S = fused.foa_osphresis(X_axis, Y_axis, u, ctx.rng.random(N, D), self.FR)  # flight(), smell_judgement()
+        return X, Y, ctx.evaluate(ctx.clip(S))

@@ -109,3 +109,51 @@ def woa_sweep(x, leader, A, C, l, b: float, shrinking, search, k) -> np.ndarray:
     out = np.empty(x.shape)
     _woa_sweep(x, leader, A, C, l, float(b), shrinking, search, k, out)
     return out
+
+
+@_compiled
+def _foa_osphresis(X_axis, Y_axis, u, v, FR, X, Y, S):
+    R, N, D = X.shape
+    spread = 2 * FR
+    for r in range(R):
+        for i in range(N):
+            for d in range(D):
+                x = X_axis[r, d] + spread * u[r, i, d] - FR
+                y = Y_axis[r, d] + spread * v[r, i, d] - FR
+                X[r, i, d], Y[r, i, d] = x, y
+                S[r, i, d] = 1 / np.sqrt(x * x + y * y)
+
+
+def foa_osphresis(X_axis, Y_axis, u, v, FR: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(X, Y, S)``: :func:`~optimizers.metaheuristics.foa.flight` of both axes with the uniforms u, v
+    (R, N, D) and :func:`~optimizers.metaheuristics.foa.smell_judgement`, compiled; axes (R, D)."""
+    X, Y, S = (np.empty(u.shape) for _ in range(3))
+    _foa_osphresis(X_axis, Y_axis, u, v, float(FR), X, Y, S)
+    return X, Y, S
+
+
+@_compiled
+def _ssa_scouting(pX, index, pFit, bestX, fMin, worst, fWorst, beta, K, out):
+    R, n, D = out.shape
+    for r in range(R):
+        for i in range(n):
+            row, f = index[r, i], pFit[r, i]
+            if f > fMin[r]:  # at the edge: towards X_best
+                for d in range(D):
+                    out[r, i, d] = bestX[r, d] + beta[r, i, d] * abs(pX[r, row, d] - bestX[r, d])
+            else:  # at the centre: away from X^w
+                gap = f - fWorst[r] + 1e-50
+                if gap != gap:
+                    gap = -np.inf
+                k = K[r, i, 0]
+                for d in range(D):
+                    out[r, i, d] = pX[r, row, d] + k * abs(pX[r, row, d] - worst[r, d]) / gap
+
+
+def ssa_scouting(pX, index, pFit, bestX, fMin, worst, fWorst, beta, K) -> np.ndarray:
+    """:func:`~optimizers.metaheuristics.ssa.scouting` of the sparrows ``index`` (R, n) compiled, with
+    their rows of ``pX`` (R, N, D) gathered as it goes: pFit (R, n), bestX and worst (R, D), fMin and
+    fWorst (R,), beta (R, n, D), K (R, n, 1)."""
+    out = np.empty((*index.shape, pX.shape[-1]))
+    _ssa_scouting(pX, index, pFit, bestX, fMin, worst, fWorst, beta, K, out)
+    return out

@@ -76,6 +76,7 @@ import dataclasses
 import numpy as np
 
 from optimizers.base import Optimizer
+from optimizers.metaheuristics import fused
 from optimizers.metaheuristics.common import Leader, greedy, matlab_round, pick
 from optimizers.registry import register
 
@@ -126,7 +127,10 @@ def scrounging(pX, rank, worst, producer, A, Q, N: int):
 
 
 def scouting(pX, pFit, bestX, fMin, worst, fWorst, beta, K):
-    """Eq. (5): sparrows at the edge move towards X_best, those at the centre step away from X^w."""
+    """Eq. (5): sparrows at the edge move towards X_best, those at the centre step away from X^w.
+
+    The definition; :meth:`SSA.step` runs its compiled form, ``fused.ssa_scouting`` (the same numbers).
+    """
     towards_best = bestX + beta * np.abs(pX - bestX)
     with np.errstate(invalid="ignore"):
         gap = pFit - fWorst + 1e-50
@@ -219,9 +223,8 @@ class SSA(Optimizer):
         c = ctx.rng.permutation(N)[:, :n_s]
         index = np.take_along_axis(order, np.take_along_axis(order, c, axis=1), axis=1)
         beta, K = ctx.rng.normal(n_s, D), 2 * ctx.rng.random(n_s, 1) - 1
-        pFit = np.take_along_axis(s.pFit, index, axis=1)[..., None]
-        move(index, scouting(rows(s.pX, index), pFit, s.bestX[:, None], s.fMin[:, None, None],
-                             worst, fWorst[..., None], beta, K))
+        pFit = np.take_along_axis(s.pFit, index, axis=1)
+        move(index, fused.ssa_scouting(s.pX, index, pFit, s.bestX, s.fMin, worst[:, 0], fWorst[:, 0], beta, K))
 
         return self.select(x, fit, s)
 
