@@ -27,9 +27,9 @@ How the two sides' definitions meet (what ``tests/test_archive.py`` checks again
   below: the data hold nothing finer). cocopp's own ECDF targets (``10 ** arange(2, -8.2, -0.2)``) are
   above the grid, so they read the same rows as ours.
 - **Runtime.** COCO's runtime to a target is the evaluation at which it was first reached (the ``.dat``
-  row); ours is the evaluation count at the end of the first *iteration* that reached it
-  (:mod:`harness.report.fixed_target`), up to a population minus one more. The archive's runtimes are
-  COCO's, as cocopp reads them; ours are not converted.
+  row); so is ours, where the run recorded its first hits (:mod:`harness.report.fixed_target`; data
+  made before they were count the end of the first *iteration* that reached it, up to a population
+  minus one more, and the page says which). The archive's runtimes are COCO's, as cocopp reads them.
 - **Evaluations used.** cocopp's ``maxevals``: the run's last evaluation, or for a run that reached the
   final target 1e-8, the evaluation that reached it (``DataSet._cut_data``). The info file may print one
   more (DIRECT on 2-D f1, instance 1: ``429`` in the index, 428 in the ``.dat`` and in cocopp).
@@ -66,7 +66,7 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.report import anytime, figures, groups, tables
+from harness.report import anytime, figures, fixed_target, groups, tables
 from harness.report.render import Figure, Heading, Table, Text
 from problems.bbob import parse
 
@@ -399,8 +399,8 @@ def section(archives, analysis, *, budgets, ert_targets, highlight=None) -> list
              "detEvals) and drawn beside ours, on our targets and cut at our budget. They are another experiment's "
              "runs: other instances, so other problems (another optimum, rotation and f_opt), and another "
              "implementation, so they are shown here only and are in no ranking or test above. A runtime of theirs "
-             "is COCO's, the evaluation at which a target was first reached; ours is the evaluations at the end of "
-             "the iteration that first reached it (up to a population minus one more). cocopp's own ECDFs add "
+             "is COCO's, the evaluation at which a target was first reached; ours is "
+             f"{fixed_target.DEFINITIONS[analysis.dataset.runtime_kind]}. cocopp's own ECDFs add "
              "simulated restarts to unsuccessful runs; these do not, on either side."),
         *[Text(describe(a, ds)) for a in archives],
         Figure("ecdf-groups-archive", "Runtime ECDFs pooled per function group (columns) and dimension (rows), with "

@@ -8,7 +8,8 @@ runs (:func:`from_store`); without one, it is read from ``results/NAME/`` (:func
 
 - ``meta.json``: the experiment (its TOML text, seeds, budget, population), each algorithm's label,
   registered name, implementation, code version and parameters, each problem's label, dim and f*, the
-  package versions the runs recorded, the machine, the trace grid and the target ladder;
+  package versions the runs recorded, the machine, the trace grid, the target ladder and what the runtimes
+  count (``runtimes``: ``"first hit"``; absent in data made before first hits were recorded);
 - ``runs.csv``: one row per run: algorithm, function, seed, status, best value found (full precision),
   evaluations used, wall time, non-finite values met, and the run's key in the store;
 - ``traces.parquet``: each run's best-so-far and evaluations used on a fixed grid of iterations,
@@ -101,6 +102,12 @@ class Dataset:
     def ladder(self) -> np.ndarray:
         return np.asarray(self.meta["ladder"], dtype=float)
 
+    @property
+    def runtime_kind(self) -> str:
+        """What its runtimes count (a key of :data:`harness.report.fixed_target.DEFINITIONS`): ``"first hit"``
+        when every run recorded its first hits, ``"iteration end"`` for data made before they were."""
+        return self.meta.get("runtimes", "iteration end")
+
     def ok(self) -> pd.DataFrame:
         """The runs that finished."""
         return self.runs[self.runs["status"] == "ok"]
@@ -188,8 +195,16 @@ def from_store(exp: Experiment, store) -> Dataset:
         "machine": machine(),
         "grid": {"n_log": 30, "n_even": 11},
         "ladder": ladder.tolist(),
+        **({"runtimes": _runtime_kind(ok, problems)} if len(runtimes) else {}),
     }
     return Dataset(meta, runs, traces, runtimes, positions)
+
+
+def _runtime_kind(ok: pd.DataFrame, problems: dict) -> str:
+    """``"first hit"`` when every finished run with runtimes recorded its first hits, ``"iteration end"``
+    when none did (stored before they were recorded), else ``"mixed"``."""
+    recorded = [h is not None for h, fn in zip(ok["first_hits"], ok["function"]) if problems[fn]["optimum"] is not None]
+    return "first hit" if all(recorded) else "iteration end" if not any(recorded) else "mixed"
 
 
 def first_hits(column: pd.Series) -> np.ndarray:

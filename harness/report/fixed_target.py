@@ -25,7 +25,18 @@ import numpy as np
 
 from harness.run.targets import COCO_LADDER, LADDER, LADDERS, RECORDED, targets
 
-__all__ = ["COCO_LADDER", "LADDER", "LADDERS", "RECORDED", "targets", "runtimes", "ert", "ecdf"]
+__all__ = ["COCO_LADDER", "LADDER", "LADDERS", "RECORDED", "targets", "runtimes", "ert", "ecdf", "DEFINITIONS"]
+
+#: What a dataset's runtime to a target is (its meta's ``runtimes``), as a report says it: "A run's
+#: runtime to a target is ...". Data made before first hits were recorded count iteration ends.
+DEFINITIONS = {
+    "first hit": "the evaluation at which it first reached it, counted point by point within an iteration "
+                 "(COCO's runtime)",
+    "iteration end": "the evaluations it had used at the end of the first iteration that reached it",
+    "mixed": "the evaluation at which it first reached it where the run recorded it (COCO's runtime), else the "
+             "evaluations it had used at the end of the first iteration that reached it (runs stored before "
+             "first hits were recorded)",
+}
 
 
 def runtimes(trace, evals, target_values, first_hits=None, recorded=None) -> np.ndarray:

@@ -16,7 +16,7 @@ from importlib import metadata, resources
 
 import pandas as pd
 
-from harness.report import agreement, anytime, archive, figures, stats, tables
+from harness.report import agreement, anytime, archive, figures, fixed_target, stats, tables
 from harness.report.analysis import Analysis
 from harness.report.canonical import Dataset
 from harness.report.render import Code, Figure, Heading, Report, Table, Text
@@ -289,8 +289,7 @@ def _fixed_target(a: Analysis) -> list:
     ds, algs = a.dataset, a.algorithms
     blocks.append(Text(
         f"Targets f* + Δ for Δ = 10^{math.log10(ladder[0]):g} … 10^{math.log10(ladder[-1]):g} ({len(ladder)} targets, "
-        f"half a decade apart). A run's runtime to a target is the evaluations it had used at the end of the first "
-        f"iteration that reached it. ECDF: the fraction of (run, target) pairs reached within a budget (x: where "
+        f"half a decade apart). A run's runtime to a target is {fixed_target.DEFINITIONS[ds.runtime_kind]}. ECDF: the fraction of (run, target) pairs reached within a budget (x: where "
         f"an algorithm's runs stop, × at the median of their evaluations used, as cocopp marks it; each curve is "
         f"labelled at its right end). ERT: evaluations spent by all runs until they reached the target or stopped, "
         f"divided by the runs that reached it (Hansen et al., COCO)."))
@@ -316,8 +315,7 @@ def _suite(a: Analysis) -> list:
         Text(f"COCO's aggregated view: for each dimension and function group, the fraction of (run, target) pairs "
              f"reached within a budget of evaluations, x = evaluations / D, each function of the group weighing the "
              f"same. Targets f_opt + Δ for Δ = 10^{math.log10(ladder[0]):g} … 10^{math.log10(ladder[-1]):g} "
-             f"({len(ladder)} targets); a run's runtime to a target is the evaluations it had used at the end of the "
-             f"first iteration that reached it. Unlike cocopp, no restarts are simulated from unsuccessful runs, so "
+             f"({len(ladder)} targets); a run's runtime to a target is {fixed_target.DEFINITIONS[a.dataset.runtime_kind]}. Unlike cocopp, no restarts are simulated from unsuccessful runs, so "
              f"a curve ends where the last of its runs stopped; × marks the median of its runs' evaluations used "
              f"(cocopp's marker), left of the end where runs stop early. Each curve is labelled at its right end, "
              f"the labels in the order of the curves' final heights. Per-function convergence plots are left out for a suite; the "
