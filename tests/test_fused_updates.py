@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from harness.run.streams import Streams
-from optimizers.metaheuristics import foa, fused, gwo, pso, ssa, woa
+from optimizers.metaheuristics import dbo, foa, fused, gwo, pso, ssa, woa
 from optimizers.metaheuristics.common import Leader
 
 R, N, D = 7, 9, 5
@@ -106,3 +106,33 @@ def test_ssa_scouting_of_the_picked_sparrows(rng):
                                 worst[:, None], fWorst[:, None, None], beta, K)
         got = fused.ssa_scouting(pX, index, pFit, bestX, fMin, worst, fWorst, beta, K)
     assert same(got, expected)
+
+
+@pytest.mark.parametrize("shared", [True, False])
+def test_dbo_rollers_dance_or_roll(rng, shared):
+    streams = Streams(range(R))
+    obstacle = streams.random(1 if shared else N, 1) >= 0.5
+    alpha = np.where(streams.random(N, 1) > 0.1, 1.0, -1.0)
+    degrees = streams.integers(1, 181, N, 1)
+    degrees[0, :2] = [[90], [180]]  # tan(90°) = 1.6e16 and tan(180°) = -1.2e-16
+    pX, XX, worst = awkward(rng, (R, N, D)), awkward(rng, (R, N, D)), awkward(rng, (R, D))
+    with np.errstate(all="ignore"):
+        expected = np.where(obstacle, dbo.dancing(pX, XX, degrees * np.pi / 180),
+                            dbo.rolling(pX, XX, worst[:, None], alpha, 0.3, 0.1))
+        assert same(fused.dbo_roll(pX, XX, worst, alpha, degrees, obstacle, 0.3, 0.1), expected)
+
+
+def test_dbo_breeding_foraging_and_stealing(rng):
+    streams = Streams(range(R))
+    pX, local, best = awkward(rng, (R, N, D)), awkward(rng, (R, D)), awkward(rng, (R, D))
+    lo, hi = awkward(rng, (R, D)), awkward(rng, (R, D))
+    b1, b2, C2 = streams.random(N, D), streams.random(N, D), streams.random(N, D)
+    C1, g = streams.normal(N, 1), streams.normal(N, D)
+    out = np.empty((R, N + 2, D))[:, 1:-1]  # written into a slice of the trial array, as DBO.step does
+    with np.errstate(all="ignore"):
+        breeding = dbo.breeding(local[:, None], pX, lo[:, None], hi[:, None], b1, b2)
+        assert same(fused.dbo_pulled(np.broadcast_to(local[:, None], pX.shape), pX, lo, hi, b1, b2, out), breeding)
+        foraging = dbo.foraging(pX, lo[:, None], hi[:, None], C1, C2)
+        assert same(fused.dbo_pulled(pX, pX, lo, hi, C1, C2, out), foraging)
+        stealing = dbo.stealing(pX, local[:, None], best[:, None], g, 0.5)
+        assert same(fused.dbo_steal(pX, local, best, g, 0.5, out), stealing)

@@ -51,6 +51,7 @@ import functools
 import numpy as np
 
 from optimizers.base import Optimizer
+from optimizers.metaheuristics import fused
 from optimizers.metaheuristics.common import Leader, greedy, matlab_round, pick
 from optimizers.registry import register
 
@@ -205,16 +206,12 @@ class DBO(Optimizer):
 
         # Rolling (Eqs. 1-2), against the worst of the trial array.
         worst = pick(s.x, np.argmax(s.fit, axis=1)) if self.leaders_from_trials else pick(s.pX, np.argmax(s.pFit, axis=1))
-        worst = worst[:, None, :]
         pX, XX = s.pX[:, :n1], s.XX[:, :n1]
         obstacle = ctx.rng.random(1 if self.shared_obstacle_draw else n1, 1) >= 1 - self.p_dance
         alpha = np.where(ctx.rng.random(n1, 1) > self.p_negative, 1.0, -1.0)
         degrees = ctx.rng.integers(1, 181, n1, 1)
-        moved = np.where(
-            obstacle,
-            dancing(pX, XX, degrees * np.pi / 180),
-            rolling(pX, XX, worst, alpha, self.b, self.k),
-        )
+        # dancing(pX, XX, degrees * pi / 180) where obstacle, else rolling(pX, XX, worst, alpha, b, k): compiled
+        moved = fused.dbo_roll(pX, XX, worst, alpha, degrees, obstacle, self.b, self.k)
         if self.dance_exclusion:
             moved = np.where(obstacle & ((degrees == 90) | (degrees == 180)), pX, moved)
         x[:, :n1] = moved = ctx.clip(moved)
@@ -230,23 +227,22 @@ class DBO(Optimizer):
             local = pick(pool_x, np.argmin(pool_f, axis=1))
         lo_star, hi_star = region(local, R_factor, ctx, self.swap_inverted_bounds)
         lo_b, hi_b = region(s.bestX, R_factor, ctx, self.swap_inverted_bounds)
-        local, best = local[:, None, :], s.bestX[:, None, :]
-        lo_star, hi_star, lo_b, hi_b = (v[:, None, :] for v in (lo_star, hi_star, lo_b, hi_b))
 
-        # Breeding (Eq. 4), clamped to the spawning region.
-        pX = s.pX[:, n1:n2]
+        # Breeding (Eq. 4), clamped to the spawning region: breeding(), compiled, written into x.
+        pX, out = s.pX[:, n1:n2], x[:, n1:n2]
         b1, b2 = ctx.rng.random(n2 - n1, ctx.dim), ctx.rng.random(n2 - n1, ctx.dim)
-        x[:, n1:n2] = ctx.clip(breeding(local, pX, lo_star, hi_star, b1, b2), lo_star, hi_star)
+        fused.dbo_pulled(np.broadcast_to(local[:, None, :], pX.shape), pX, lo_star, hi_star, b1, b2, out)
+        ctx.clip(out, lo_star[:, None, :], hi_star[:, None, :], out=out)
 
-        # Foraging (Eq. 6): C1 one normal scalar per beetle, C2 uniform per coordinate.
-        pX = s.pX[:, n2:n3]
+        # Foraging (Eq. 6): C1 one normal scalar per beetle, C2 uniform per coordinate: foraging(), compiled.
+        pX, out = s.pX[:, n2:n3], x[:, n2:n3]
         C1, C2 = ctx.rng.normal(n3 - n2, 1), ctx.rng.random(n3 - n2, ctx.dim)
-        x[:, n2:n3] = ctx.clip(foraging(pX, lo_b, hi_b, C1, C2))
+        ctx.clip(fused.dbo_pulled(pX, pX, lo_b, hi_b, C1, C2, out), out=out)
 
-        # Stealing (Eq. 7), around the global best.
-        pX = s.pX[:, n3:]
+        # Stealing (Eq. 7), around the global best: stealing(), compiled.
+        pX, out = s.pX[:, n3:], x[:, n3:]
         g = ctx.rng.normal(ctx.pop_size - n3, ctx.dim)
-        x[:, n3:] = ctx.clip(stealing(pX, local, best, g, self.S))
+        ctx.clip(fused.dbo_steal(pX, local, s.bestX, g, self.S, out), out=out)
         fit[:, n1:] = ctx.evaluate(x[:, n1:])
 
         return self.select(x, fit, s)

@@ -157,3 +157,64 @@ def ssa_scouting(pX, index, pFit, bestX, fMin, worst, fWorst, beta, K) -> np.nda
     out = np.empty((*index.shape, pX.shape[-1]))
     _ssa_scouting(pX, index, pFit, bestX, fMin, worst, fWorst, beta, K, out)
     return out
+
+
+@_compiled
+def _dbo_roll(pX, XX, worst, alpha, degrees, obstacle, b, k, out):
+    R, n, D = out.shape
+    shared = obstacle.shape[1] == 1
+    for r in range(R):
+        for i in range(n):
+            if obstacle[r, 0 if shared else i, 0]:  # dancing(), Eq. (2)
+                slope = np.tan(degrees[r, i, 0] * np.pi / 180)
+                for d in range(D):
+                    out[r, i, d] = pX[r, i, d] + slope * abs(pX[r, i, d] - XX[r, i, d])
+            else:  # rolling(), Eq. (1)
+                pull = alpha[r, i, 0] * k
+                for d in range(D):
+                    out[r, i, d] = (pX[r, i, d] + b * abs(pX[r, i, d] - worst[r, d])) + pull * XX[r, i, d]
+
+
+def dbo_roll(pX, XX, worst, alpha, degrees, obstacle, b: float, k: float) -> np.ndarray:
+    """DBO's rollers compiled: :func:`~optimizers.metaheuristics.dbo.dancing` where ``obstacle`` (R, 1 or n, 1),
+    else :func:`~optimizers.metaheuristics.dbo.rolling`. pX, XX (R, n, D), worst (R, D), alpha and the
+    dance's ``degrees`` (R, n, 1)."""
+    out = np.empty(pX.shape)
+    _dbo_roll(pX, XX, worst, alpha, degrees, obstacle, float(b), float(k), out)
+    return out
+
+
+@_compiled
+def _dbo_pulled(base, pX, lo, hi, c1, c2, out):
+    R, n, D = out.shape
+    per_beetle = c1.shape[2] == 1
+    for r in range(R):
+        for i in range(n):
+            for d in range(D):
+                X = pX[r, i, d]
+                out[r, i, d] = base[r, i, d] + (c1[r, i, 0 if per_beetle else d] * (X - lo[r, d]) + c2[r, i, d] * (X - hi[r, d]))
+
+
+def dbo_pulled(base, pX, lo, hi, c1, c2, out) -> np.ndarray:
+    """``base + (c1 (pX - lo) + c2 (pX - hi))`` into ``out`` (R, n, D): DBO's breeding (Eq. 4, base X*) and
+    foraging (Eq. 6, base pX), :func:`~optimizers.metaheuristics.dbo.breeding` and
+    :func:`~optimizers.metaheuristics.dbo.foraging` compiled. base, pX (R, n, D) (base may be broadcast),
+    lo, hi (R, D), c1 (R, n, 1 or D), c2 (R, n, D)."""
+    _dbo_pulled(base, pX, lo, hi, c1, c2, out)
+    return out
+
+
+@_compiled
+def _dbo_steal(pX, local, best, g, S, out):
+    R, n, D = out.shape
+    for r in range(R):
+        for i in range(n):
+            for d in range(D):
+                X = pX[r, i, d]
+                out[r, i, d] = best[r, d] + (g[r, i, d] * (abs(X - local[r, d]) + abs(X - best[r, d]))) * S
+
+
+def dbo_steal(pX, local, best, g, S: float, out) -> np.ndarray:
+    """:func:`~optimizers.metaheuristics.dbo.stealing` compiled into ``out`` (R, n, D): local, best (R, D)."""
+    _dbo_steal(pX, local, best, g, float(S), out)
+    return out
