@@ -49,6 +49,9 @@ class Optimizer:
     in_bounds: ClassVar[bool] = True
     #: Evaluations per iteration vary from run to run (HHO's dives); ``evaluations`` gives the minimum.
     variable_cost: ClassVar[bool] = False
+    #: Its own stopping rules may end a run before the budget is spent (scipy's DIRECT, DE, ... with scipy's
+    #: defaults); the run is then over and charged nothing more.
+    ends_by_itself: ClassVar[bool] = False
     #: ``init`` places the context's starting points in its population (``ctx.initial_population``);
     #: for an optimizer that does not, the harness evaluates them before ``init`` instead.
     accepts_initial: ClassVar[bool] = False

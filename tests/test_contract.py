@@ -82,13 +82,16 @@ def test_evaluations_match_what_the_algorithm_declares(name):
 
 def test_an_evaluation_budget_is_never_exceeded(name):
     res = minimize(name, "f1", seeds=range(3), max_evals=777, pop_size=30, dim=5)
-    assert np.all(res.evals_used == 777)  # spent exactly (plain CMA-ES stops on its own only after ~1,400)
+    assert np.all(res.evals_used <= 777)
+    if not optimizers.entry(name).cls.ends_by_itself:  # scipy's DIRECT, DE, ... return when they converge
+        assert np.all(res.evals_used == 777)  # spent exactly (plain CMA-ES stops on its own only after ~1,400)
 
 
 def test_improves_on_sphere_within_50_iterations(name):
-    # Strictly better than the initial population in every run (FOA's creep toward 0 is slow by design).
-    res = minimize(name, "f1", seeds=range(5), iterations=50, pop_size=30)
-    assert np.all(res.trace[:, -1] < res.trace[:, 0])
+    # Strictly better than the initial population in every run (FOA's creep toward 0 is slow by design),
+    # unless that already holds the optimum (DIRECT samples the centre of the box first).
+    res = minimize(name, "f1", seeds=range(5), iterations=50, pop_size=30, dim=5)  # SHGO: 2**D + 1 corners first
+    assert np.all((res.trace[:, -1] < res.trace[:, 0]) | (res.trace[:, 0] == 0.0))
 
 
 @pytest.mark.parametrize("pop_size, dim", [(30, 1), (1, 3), (2, 2), (7, 4), (100, 3)])

@@ -18,7 +18,8 @@ generator.
 
 Batching. ``minimize`` is a blocking loop that calls the objective, so each run's ``minimize`` runs in
 its own (daemon) thread, and its objective hands its points to the harness and waits (the design of
-Nevergrad's "recast" optimizers). Every step, each run's latest request is served from one
+Nevergrad's "recast" optimizers; :class:`Threaded` is that machinery, which the global optimizers of
+:mod:`optimizers.adapters.scipy_global` share). Every step, each run's latest request is served from one
 ``ctx.evaluate`` call over all runs: a function value (1 point) or, through scipy's ``workers`` option
 (scipy >= 1.16: ``workers(fun, points)`` evaluates a finite-difference stencil), the D points of a
 gradient. Runs are served one after another (reply, then wait for the next request), so only one
@@ -40,9 +41,12 @@ every evaluated point is a finite point of the box.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import functools
 import queue
 import threading
+import warnings
 import weakref
 
 import numpy as np
@@ -60,10 +64,17 @@ class _Broken(Exception):
     start is over (the run restarts), nothing is evaluated or charged."""
 
 
-class _Run:
-    """One run's thread and the hand-off with it: ``requests`` (thread -> harness) and ``replies``."""
+_RETURNED = "returned"  # the thread's last message when scipy's call returned (the run is over)
 
-    def __init__(self, starts, rng, lower, upper, options: dict, batched: bool):
+
+class _Run:
+    """One run's thread and the hand-off with it: ``requests`` (thread -> harness) and ``replies``.
+
+    The thread runs ``work(run)``, a blocking scipy call whose objective calls :meth:`ask`. Its last
+    message is ``None`` when scipy raised (``error`` holds it) and :data:`_RETURNED` when scipy's call
+    returned by itself."""
+
+    def __init__(self, work, name: str):
         self.requests: queue.SimpleQueue = queue.SimpleQueue()
         self.replies: queue.SimpleQueue = queue.SimpleQueue()
         self.starts = 0  # starts the thread has made (it counts them)
@@ -71,9 +82,16 @@ class _Run:
         self.error: BaseException | None = None
         self.over = False
         self.cut = False
-        args = (self.requests, self.replies, list(starts), rng, lower, upper, options, batched, self)
-        self.thread = threading.Thread(target=_work, args=args, daemon=True, name="beetlebench L-BFGS-B")
+        self.thread = threading.Thread(target=_main, args=(work, self), daemon=True, name=name)
         self.thread.start()
+
+    def ask(self, X: np.ndarray) -> np.ndarray:
+        """In the thread: hand the points ``X`` (k, D) to the harness and wait for their values (k,)."""
+        self.requests.put((self.starts, X))
+        values = self.replies.get()
+        if values is None:
+            raise _Stop
+        return values
 
     def stop(self) -> None:
         """End the thread (it is waiting for a reply, or about to) and wait for it."""
@@ -83,39 +101,103 @@ class _Run:
         self.thread.join(timeout=10)
 
 
-def _work(requests, replies, starts, rng, lower, upper, options, batched, run) -> None:
-    """The thread of one run: scipy's L-BFGS-B from one start after another until told to stop."""
-    from scipy.optimize import Bounds, minimize
-
-    def ask(X):
-        if not np.isfinite(X).all():
-            raise _Broken
-        requests.put((run.starts, X))
-        values = replies.get()
-        if values is None:
-            raise _Stop
-        return values
-
-    def fun(x):
-        return float(ask(np.array(x, dtype=float)[None])[0])
-
-    opts = dict(options)
-    if batched:
-        opts["workers"] = lambda _fun, points: ask(np.array(list(points), dtype=float)).tolist()
-    box = Bounds(lower, upper)
+def _main(work, run: _Run) -> None:
     try:
-        while True:
-            x0 = starts.pop(0) if starts else uniform_in_box(rng, lower, upper)
-            run.starts += 1
-            try:
-                minimize(fun, x0, method="L-BFGS-B", bounds=box, options=opts)
-            except _Broken:
-                pass
+        work(run)
     except _Stop:
-        pass
+        return
     except BaseException as exc:  # handed to the harness at the next request
         run.error = exc
-        requests.put(None)
+        run.requests.put(None)
+    else:
+        run.requests.put(_RETURNED)
+
+
+def _stop_all(runs) -> None:
+    for run in runs:
+        run.stop()
+
+
+@dataclasses.dataclass(frozen=True)
+class Threaded(AskTell):
+    """Base of the scipy adapters: each run's blocking scipy call in its thread (see the module docstring).
+
+    A subclass implements :meth:`_work`, the scipy call of one run, whose objective is ``run.ask``.
+    ``evaluations()`` is ``(1, 1)``: ``init`` serves every run's first request, each step one request.
+    """
+
+    version = implementation_version("1", "scipy")
+    library = library_label("scipy")
+    evaluates_at_init = True
+
+    def require_libraries(self) -> None:
+        require("scipy.optimize", type(self).implementation, "scipy")
+
+    def evaluations(self, pop_size: int) -> tuple[int, int]:
+        return 1, 1
+
+    def _work(self, run: _Run, *, rng: np.random.Generator, lower: np.ndarray, upper: np.ndarray,
+              budget: int | None, starts: list) -> None:
+        """The run's scipy call (in its thread): ``rng`` its generator, ``budget`` the run's evaluations
+        (None: no evaluation budget), ``starts`` the harness's starting points for it."""
+        raise NotImplementedError
+
+    def _start(self, ctx, r: int, seeds) -> _Run:
+        work = functools.partial(self._work, rng=np.random.default_rng(int(seeds[0])), lower=ctx.lower.copy(),
+                                 upper=ctx.upper.copy(),
+                                 budget=None if ctx.max_evals is None else int(ctx.max_evals),
+                                 starts=[] if ctx.initial is None else list(ctx.initial[r]))
+        return _Run(work, f"beetlebench {type(self).implementation}")
+
+    def _closer(self, state):
+        return weakref.finalize(state, _stop_all, list(state.runs))
+
+    def init(self, ctx):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return super().init(ctx)
+
+    def step(self, ctx, state):
+        """One request of every run whose scipy call goes on (once all have returned, the loop idles to
+        its end); scipy's warnings silenced for the whole step, the threads' turns included."""
+        if not state.finished.all():
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                self._generation(ctx, state)
+        return state
+
+    def _window(self, state, r: int):
+        return contextlib.nullcontext()  # the step silences warnings once for all runs
+
+    def _ask(self, run: _Run, left: int):
+        if run.over:
+            return None
+        message = run.requests.get()
+        if message is None or message is _RETURNED:
+            run.over = True
+            if message is None:
+                raise RuntimeError(f"scipy's {type(self).implementation} failed: {type(run.error).__name__}: "
+                                   f"{run.error}") from run.error
+            return None
+        run.start, X = message
+        if len(X) > left:
+            X, run.cut = X[:left], True
+        return X
+
+    def _tell(self, run: _Run, X, F, complete: bool) -> None:
+        if run.cut or not complete:
+            run.stop()
+        else:
+            run.replies.put(F.copy())
+
+    def _exhausted(self, run: _Run) -> None:
+        run.stop()
+
+    def _restarts(self, run: _Run) -> int:
+        return max(run.start - 1, 0)
+
+    def _finished(self, run: _Run) -> bool:
+        return run.over
 
 
 def _batched_differences() -> bool:
@@ -126,13 +208,8 @@ def _batched_differences() -> bool:
     return (major, minor) >= (1, 16)
 
 
-def _stop_all(runs) -> None:
-    for run in runs:
-        run.stop()
-
-
 @dataclasses.dataclass(frozen=True)
-class LBFGSB(AskTell):
+class LBFGSB(Threaded):
     """L-BFGS-B (Byrd, Lu, Nocedal & Zhu 1995) from scipy, restarted from uniform points until the budget
     is spent; one scipy ``minimize`` per run, each in its thread (see the module docstring).
 
@@ -161,10 +238,7 @@ class LBFGSB(AskTell):
     maxiter: int = 15000
     maxls: int = 20
 
-    version = implementation_version("1", "scipy")
-    library = library_label("scipy")
     accepts_initial = True
-    evaluates_at_init = True
 
     def __post_init__(self):
         for name in ("maxcor", "maxfun", "maxiter", "maxls"):
@@ -176,48 +250,30 @@ class LBFGSB(AskTell):
             if not isinstance(value, (int, float)) or not value > 0:
                 raise ValueError(f"{name} must be positive, got {value!r}")
 
-    def require_libraries(self) -> None:
-        require("scipy.optimize", "L-BFGS-B", "scipy")
+    def _work(self, run: _Run, *, rng, lower, upper, budget, starts) -> None:
+        """scipy's L-BFGS-B from one start after another until the thread is told to stop."""
+        from scipy.optimize import Bounds, minimize
 
-    def evaluations(self, pop_size: int) -> tuple[int, int]:
-        return 1, 1
+        def ask(X):
+            if not np.isfinite(X).all():
+                raise _Broken
+            return run.ask(X)
 
-    def _start(self, ctx, r: int, seeds) -> _Run:
-        rng = np.random.default_rng(int(seeds[0]))
-        starts = [] if ctx.initial is None else list(ctx.initial[r])
+        def fun(x):
+            return float(ask(np.array(x, dtype=float)[None])[0])
+
         options = dict(maxcor=self.maxcor, ftol=self.ftol, gtol=self.gtol, eps=self.eps, maxfun=self.maxfun,
                        maxiter=self.maxiter, maxls=self.maxls)
-        return _Run(starts, rng, ctx.lower.copy(), ctx.upper.copy(), options, _batched_differences())
-
-    def _closer(self, state):
-        return weakref.finalize(state, _stop_all, list(state.runs))
-
-    def _ask(self, run: _Run, left: int):
-        if run.over:
-            return None
-        message = run.requests.get()
-        if message is None:
-            run.over = True
-            raise RuntimeError(f"scipy's L-BFGS-B failed: {type(run.error).__name__}: {run.error}") from run.error
-        run.start, X = message
-        if len(X) > left:
-            X, run.cut = X[:left], True
-        return X
-
-    def _tell(self, run: _Run, X, F, complete: bool) -> None:
-        if run.cut or not complete:
-            run.stop()
-        else:
-            run.replies.put(F.copy())
-
-    def _exhausted(self, run: _Run) -> None:
-        run.stop()
-
-    def _restarts(self, run: _Run) -> int:
-        return max(run.start - 1, 0)
-
-    def _finished(self, run: _Run) -> bool:
-        return run.over
+        if _batched_differences():
+            options["workers"] = lambda _fun, points: ask(np.array(list(points), dtype=float)).tolist()
+        box = Bounds(lower, upper)
+        while True:
+            x0 = starts.pop(0) if starts else uniform_in_box(rng, lower, upper)
+            run.starts += 1
+            try:
+                minimize(fun, x0, method="L-BFGS-B", bounds=box, options=options)
+            except _Broken:
+                pass
 
 
 register("L-BFGS-B", LBFGSB)
