@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from harness.run.streams import Streams
-from optimizers.metaheuristics import dbo, foa, fused, gwo, pso, ssa, woa
+from optimizers.metaheuristics import dbo, foa, fused, gwo, hho, pso, ssa, woa
 from optimizers.metaheuristics.common import Leader
 
 R, N, D = 7, 9, 5
@@ -136,3 +136,17 @@ def test_dbo_breeding_foraging_and_stealing(rng):
         assert same(fused.dbo_pulled(pX, pX, lo, hi, C1, C2, out), foraging)
         stealing = dbo.stealing(pX, local[:, None], best[:, None], g, 0.5)
         assert same(fused.dbo_steal(pX, local, best, g, 0.5, out), stealing)
+
+
+@pytest.mark.parametrize("scale", [1.0, 0.01])
+def test_hho_jumps_are_the_levy_steps_of_the_diving_hawks(rng, scale):
+    streams = Streams(range(R))
+    S, u, v = streams.random(N, D), streams.normal(N, D), streams.normal(N, D)
+    v[0, 0, :2] = [0.0, -0.0]  # a step of 1/0
+    u[0, 0, 1] = 0.0  # and 0/0
+    diving = streams.random(N) < 0.5
+    diving[0, 0] = True
+    expected = np.zeros_like(S)
+    with np.errstate(all="ignore"):
+        expected[diving] = S[diving] * hho.levy_flight(u[diving], v[diving], 1.5, scale)
+        assert same(fused.hho_jumps(S, u, v, diving, 1.5, scale, hho.levy_sigma(1.5)), expected)

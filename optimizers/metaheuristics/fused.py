@@ -218,3 +218,25 @@ def dbo_steal(pX, local, best, g, S: float, out) -> np.ndarray:
     """:func:`~optimizers.metaheuristics.dbo.stealing` compiled into ``out`` (R, n, D): local, best (R, D)."""
     _dbo_steal(pX, local, best, g, float(S), out)
     return out
+
+
+@_compiled
+def _hho_jumps(S, u, v, diving, sigma, exponent, scale, out):
+    R, N, D = out.shape
+    for r in range(R):
+        for i in range(N):
+            if diving[r, i]:
+                for d in range(D):
+                    step = (u[r, i, d] * sigma) / abs(v[r, i, d]) ** exponent
+                    out[r, i, d] = S[r, i, d] * (step if scale == 1 else scale * step)
+            else:
+                out[r, i] = 0.0
+
+
+def hho_jumps(S, u, v, diving, beta: float, scale: float, sigma: float) -> np.ndarray:
+    """HHO's S ∘ LF(D) (Eq. 8) for the ``diving`` hawks (R, N), 0 for the others: the plan's
+    ``S * levy_flight(u, v, beta, scale)`` (:func:`~optimizers.metaheuristics.hho.levy_flight`, σ given)
+    compiled, S, u, v (R, N, D)."""
+    out = np.empty(S.shape)
+    _hho_jumps(S, u, v, diving, float(sigma), 1 / beta, float(scale), out)
+    return out

@@ -75,6 +75,7 @@ import math
 import numpy as np
 
 from optimizers.base import Optimizer
+from optimizers.metaheuristics import fused
 from optimizers.metaheuristics.common import Leader, scan
 from optimizers.registry import register
 
@@ -266,8 +267,8 @@ class HHO(Optimizer):
         S, u, v = ctx.rng.random(N, D), ctx.rng.normal(N, D), ctx.rng.normal(N, D)
         far, still = np.abs(E) >= 1, r >= 0.5
         diving = (~far & ~still)[..., 0]
-        jump = np.zeros_like(S)  # S ∘ LF is read by the diving hawks alone: its pow is computed for them
-        jump[diving] = S[diving] * levy_flight(u[diving], v[diving], self.beta, self.levy_scale)
+        # S ∘ LF is read by the diving hawks alone: S * levy_flight(u, v) is computed for them (compiled)
+        jump = fused.hho_jumps(S, u, v, diving, self.beta, self.levy_scale, levy_sigma(self.beta))
         return Plan(E=E, far=far, near=np.abs(E) < 0.5, family=q < 0.5, still=still, k=k,
                     r1=r1, r2=r2, r3=r3, r4=r4, J=J, jump=jump)
 
