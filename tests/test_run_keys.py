@@ -20,7 +20,15 @@ from harness.trajectory import experiment as trajectory_experiment
 from harness.trajectory.loop import closed_loop
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
-BENCHMARKS = sorted(p.name for p in RESULTS.iterdir() if (p / "runs.csv").is_file() and p.name != "paper-trajectory")
+
+
+def _format(folder: Path) -> str:
+    return json.loads((folder / "meta.json").read_text())["format"]
+
+
+COMMITTED = [p for p in sorted(RESULTS.iterdir()) if (p / "runs.csv").is_file()]
+TRAJECTORIES = [p.name for p in COMMITTED if _format(p) == trajectory_canonical.FORMAT]
+BENCHMARKS = [p.name for p in COMMITTED if p.name not in TRAJECTORIES]
 
 
 def recorded_numerics(name: str) -> str:
@@ -42,12 +50,17 @@ def test_keys_of_each_committed_experiment_are_the_keys_its_canonical_data_hold(
     assert all(rows[k] == key for k, key in labelled.items())  # each key sits on its own run
 
 
-def test_trajectory_keys_are_the_committed_ones_and_only_an_injected_warm_start_changes_them(monkeypatch):
-    monkeypatch.setattr(numerics, "fingerprint", lambda profile=None: recorded_numerics("paper-trajectory"))
-    exp = trajectory_experiment.load("paper-trajectory")
+def test_the_committed_trajectory_experiments_are_paper_trajectory_and_its_fullgap_twin():
+    assert TRAJECTORIES == ["paper-trajectory", "paper-trajectory-fullgap"]
+
+
+@pytest.mark.parametrize("name", TRAJECTORIES)
+def test_trajectory_keys_are_the_committed_ones_and_only_an_injected_warm_start_changes_them(name, monkeypatch):
+    monkeypatch.setattr(numerics, "fingerprint", lambda profile=None: recorded_numerics(name))
+    exp = trajectory_experiment.load(name)
     runs = trajectory_experiment.all_runs(exp)
     assert len(runs) == 4 * (4 * 20 + 2)
-    committed = pd.read_csv(RESULTS / "paper-trajectory" / "runs.csv", usecols=["label", "scenario_label", "seed", "key"])
+    committed = pd.read_csv(RESULTS / name / "runs.csv", usecols=["label", "scenario_label", "seed", "key"])
     keys = {(c.label, s.label, seed): key for c, s, seed, key, _ in runs}
     assert {tuple(r[:3]): r[3] for r in committed.itertuples(index=False)} == keys
     injected = {(c.label, s.label, seed): key for c, s, seed, key, _ in

@@ -327,7 +327,10 @@ def sampling_section(exp: TrajectoryExperiment, dataset: Dataset, full: tuple[st
               f"the largest change of one seed's ({len(common)} runs in both).\n\n")
     out.write("| scenario | controller | " + " | ".join(f"{title}: all → 1/{k} (max Δ)" for _, title, _ in GAP_METRICS)
               + " |\n|---|---|" + "---:|" * len(GAP_METRICS) + "\n")
-    for (scenario, label), rows in a.groupby(level=[0, 1], sort=False):
+    for scenario, label in ((s.label, c.label) for s in exp.scenarios for c in exp.controllers):
+        rows = a.loc[[i for i in common if i[:2] == (scenario, label)]]
+        if rows.empty:
+            continue
         cells = []
         for metric, _, digits in GAP_METRICS:
             x, y = rows[metric], b.loc[rows.index, metric]
