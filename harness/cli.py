@@ -588,29 +588,17 @@ def _reproduce_parts(args) -> list[progress.Part]:
             if experiments.kind(name) == "trajectory":
                 exp = trajectory_experiments.load(name)
                 keys = [run[3] for run in trajectory_experiments.all_runs(exp)]
+                wall = trajectory_execute.expected_seconds(name)
                 tasks, _ = trajectory_execute.plan(exp, TrajectoryStore(store).done(keys),
-                                                   args.batch_size or BATCH_SIZE["trajectory"])
-                wall = _mean_wall(name, ("label", "scenario_label"))
+                                                   args.batch_size or BATCH_SIZE["trajectory"], wall)
                 parts.append(progress.scheduled(name, [
                     (len(t.seeds), wall[t.controller.label, t.scenario.label] * len(t.seeds)
                      if (t.controller.label, t.scenario.label) in wall else None) for t in tasks], workers))
             else:
                 keys = execute.all_keys(experiments.load(name))
                 todo = len(keys) - len(store.done(keys))
-                parts.append(progress.Part(name, todo, progress.expected_seconds(todo, _mean_wall(name).get(()), workers)))
+                parts.append(progress.Part(name, todo, progress.expected_seconds(todo, canonical.mean_wall(name).get(()), workers)))
     return parts
-
-
-def _mean_wall(name: str, by: tuple[str, ...] = ()) -> dict[tuple, float]:
-    """The mean wall time per run of experiment ``name``'s committed canonical data, per value of its
-    columns ``by`` (with none, of all its runs, under the key ``()``); empty without them."""
-    path = canonical.DEFAULT_ROOT / name / "runs.csv"
-    if not path.is_file():
-        return {}
-    runs = pd.read_csv(path, usecols=["wall_s", *by]).dropna(subset=["wall_s"])
-    if not by:
-        return {(): float(runs["wall_s"].mean())} if len(runs) else {}
-    return {key: float(wall) for key, wall in runs.groupby(list(by))["wall_s"].mean().items()}
 
 
 def _progress(args):

@@ -164,6 +164,22 @@ def test_paper_trajectory_tasks_run_longest_first():
     assert sorted(k for t in tasks for k in t.keys) == sorted(run[3] for run in trajectory_execute.all_runs(exp))
 
 
+def test_trajectory_tasks_run_longest_expected_first_and_the_unknown_after():
+    """With expected seconds per run (the committed wall times), the longest expected task first (an exact
+    solver's long single seed before a short lockstep batch), the tasks without an expectation after."""
+    exp = load("paper-trajectory")
+    expected = {(c.label, s.label): (100.0 if c.label == "SCP-CVXPY" and s.label == "posture4" else 1.0)
+                for c in exp.controllers for s in exp.scenarios if c.label != "PSO"}
+    tasks, _ = trajectory_execute.plan(exp, set(), expected=expected)
+    lengths = [expected.get((t.controller.label, t.scenario.label)) for t in tasks]
+    assert (tasks[0].controller.label, tasks[0].scenario.label) == ("SCP-CVXPY", "posture4")
+    known = [x * len(t.seeds) for x, t in zip(lengths, tasks) if x is not None]
+    assert known == sorted(known, reverse=True) and lengths[len(known):] == [None] * 4
+    assert {t.controller.label for t in tasks[len(known):]} == {"PSO"}
+    committed = trajectory_execute.expected_seconds("paper-trajectory")
+    assert set(committed) == {(c.label, s.label) for c in exp.controllers for s in exp.scenarios}
+
+
 @pytest.mark.parametrize("change, text", [
     ("horizon = 0", "horizon Np must be an integer >= 1"),
     ('scenarios = ["posture7"]', "unknown scenario"),

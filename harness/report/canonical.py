@@ -372,3 +372,16 @@ def load(exp: Experiment, store_path: Path, *, source: str = "auto", root: Path 
     if seeds and origin.startswith("canonical"):
         dataset = dataset.select_seeds(exp.seeds)
     return dataset, origin
+
+
+def mean_wall(name: str, by: tuple[str, ...] = (), root: Path | None = None) -> dict[tuple, float]:
+    """The mean wall time per run of experiment ``name``'s committed canonical data (``root/NAME/runs.csv``,
+    default :data:`DEFAULT_ROOT`), per value of its columns ``by`` (with none, of all its runs, under the
+    key ``()``); empty without them."""
+    path = Path(DEFAULT_ROOT if root is None else root) / name / "runs.csv"
+    if not path.is_file():
+        return {}
+    runs = pd.read_csv(path, usecols=["wall_s", *by]).dropna(subset=["wall_s"])
+    if not by:
+        return {(): float(runs["wall_s"].mean())} if len(runs) else {}
+    return {key: float(wall) for key, wall in runs.groupby(list(by))["wall_s"].mean().items()}

@@ -35,8 +35,10 @@ class Task:
     specs: tuple[dict, ...]
 
 
-def plan(exp: TrajectoryExperiment, done: set[str], batch_size: int = 20) -> tuple[list[Task], int]:
-    """Tasks for the runs of ``exp`` whose keys are not in ``done``, and how many were skipped."""
+def plan(exp: TrajectoryExperiment, done: set[str], batch_size: int = 20, expected: dict | None = None
+         ) -> tuple[list[Task], int]:
+    """Tasks for the runs of ``exp`` whose keys are not in ``done``, longest first (:func:`_longest_first`,
+    with ``expected``: seconds per run by (controller label, scenario label)), and how many were skipped."""
     groups: dict[tuple[str, str], tuple] = {}
     skipped = 0
     for ctrl, sc, seed, key, spec in all_runs(exp):
@@ -51,14 +53,26 @@ def plan(exp: TrajectoryExperiment, done: set[str], batch_size: int = 20) -> tup
             chunk = todo[i : i + size]
             tasks.append(Task(ctrl, sc, exp.settings, tuple(c[0] for c in chunk), tuple(c[1] for c in chunk),
                               tuple(c[2] for c in chunk)))
-    return sorted(tasks, key=_longest_first), skipped
+    return sorted(tasks, key=lambda task: _longest_first(task, expected or {})), skipped
 
 
-def _longest_first(task: Task) -> tuple:
-    """Tasks in the order that keeps every worker busy to the end: the long ones first (a lockstep batch
-    of a metaheuristic before an exact solver's single seed, more seeds before fewer, more zones, whose
-    reference solves take IPOPT more iterations, before fewer), so the short ones fill the tail."""
-    return (task.controller.kind == "exact", -len(task.seeds), -len(task.scenario.build().hazards))
+def _longest_first(task: Task, expected: dict) -> tuple:
+    """Tasks in the order that keeps every worker busy to the end: the long ones first, so the short ones
+    fill the tail (LPT, Graham 1969). A task's length is its runs' ``expected`` seconds where known (the
+    committed wall times: :func:`expected_seconds`), those first; else it is guessed: a lockstep batch of a
+    metaheuristic before an exact solver's single seed, more seeds before fewer, more zones, whose
+    reference solves take IPOPT more iterations, before fewer."""
+    known = expected.get((task.controller.label, task.scenario.label))
+    guess = (task.controller.kind == "exact", -len(task.seeds), -len(task.scenario.build().hazards))
+    return (known is None, -(known or 0.0) * len(task.seeds), *guess)
+
+
+def expected_seconds(name: str, root=None) -> dict[tuple[str, str], float]:
+    """Seconds per run by (controller label, scenario label): the mean wall time of the committed runs of
+    experiment ``name`` (``results/NAME/runs.csv``); empty without them."""
+    from harness.report.canonical import mean_wall
+
+    return mean_wall(name, ("label", "scenario_label"), root)
 
 
 def _records(task: Task) -> list[dict]:
@@ -102,7 +116,7 @@ def run(exp: TrajectoryExperiment, store, *, executor=None, workers: int | None 
     """
     start = time.perf_counter()
     keys = [run[3] for run in all_runs(exp)]
-    tasks, skipped = plan(exp, store.done(keys), batch_size)
+    tasks, skipped = plan(exp, store.done(keys), batch_size, expected_seconds(exp.name))
     require_libraries(t.controller for t in tasks)
     summary = Summary(planned=len(keys), skipped=skipped, missing=tuple(c.label for c in exp.missing))
     return drive(tasks, execute, failed_records, store, summary, name=exp.name, executor=executor, workers=workers,
