@@ -26,9 +26,9 @@ f14   Shekel 7           4   [0, 10]             same                   -10.4029
 f15   Shekel 10          4   [0, 10]             same                   -10.536409816692043
 ====  =================  ==  ==================  =====================  =========================
 
-f1-f7 accept any D >= 1; f8-f15 are defined only for the D shown, and are registered with their
+f1-f7 accept any D >= 1; f8-f15 are defined only for the D shown. All are registered with their
 compiled twins (:mod:`problems.classical_kernels`: the same bits, without NumPy's per-call cost on
-the few points an optimizer evaluates at a time).  The different domains of f8 and
+the few points an optimizer evaluates at a time; f1-f7 up to D = 128, their NumPy forms above).  The different domains of f8 and
 f10 do not move their minima (f10 >= 3 on all of R^2, with equality only at (0, -1)).
 
 The optima and minimisers were computed once, offline: multi-start L-BFGS-B over the box, then a
@@ -294,20 +294,20 @@ def _fixed(name, fn, title, lower, upper, optimum, minimiser, *, row=None, sourc
     register(name, factory, default_dim=len(minimiser), fixed_dim=True, title=title)
 
 
-_scalable("f1", sphere, "Sphere", 100.0)
-_scalable("f2", schwefel_2_22, "Schwefel 2.22", 10.0)
-_scalable("f3", schwefel_1_2, "Schwefel 1.2", 100.0)
-_scalable("f4", schwefel_2_21, "Schwefel 2.21", 100.0)
+_scalable("f1", kernels.sphere(sphere), "Sphere", 100.0)
+_scalable("f2", kernels.schwefel_2_22(schwefel_2_22), "Schwefel 2.22", 10.0)
+_scalable("f3", kernels.schwefel_1_2(schwefel_1_2), "Schwefel 1.2", 100.0)
+_scalable("f4", kernels.schwefel_2_21(schwefel_2_21), "Schwefel 2.21", 100.0)
 _scalable(
     "f5",
-    schwefel_2_26,
+    kernels.schwefel_2_26(schwefel_2_26),
     "Schwefel 2.26",
     500.0,
     optimum_per_coordinate=SCHWEFEL_2_26_MIN,
     argmin_coordinate=SCHWEFEL_2_26_ARGMIN,
 )
-_scalable("f6", ackley, "Ackley", 32.0)
-_scalable("f7", griewank, "Griewank", 600.0)
+_scalable("f6", kernels.ackley(ackley), "Ackley", 32.0)
+_scalable("f7", kernels.griewank(griewank), "Griewank", 600.0)
 
 _fixed(
     "f8",

@@ -1,23 +1,28 @@
-"""Compiled twins of the fixed-dimension functions f8-f15: NumPy's bits without NumPy's per-call cost.
+"""Compiled twins of the Table 1 functions: NumPy's bits without NumPy's per-call cost.
 
 The NumPy forms in :mod:`problems.classical` are the definitions. On the few points an optimizer
-evaluates at a time (HHO's dives: one point per run), each of them costs 20-45 µs of NumPy calls
-whatever the size, more than the arithmetic. Each kernel here does the same IEEE operations in the
+evaluates at a time (HHO's dives: one point per run), each of them costs 5-45 µs of NumPy calls
+whatever the size, more than the arithmetic; on a whole population the scalable f1-f7 make one
+pass instead of two to six (their sines and cosines, the C library's, stay the cost of f5-f7). Each kernel here does the same IEEE operations in the
 same order as its NumPy form, point by point: ``x**2`` is ``x * x`` (NumPy's square), products and
 sums associate as the Python expression does, every sum over an axis is :func:`numpy_sum` (NumPy's
-pairwise order), and ``exp`` is the C library's, which is what NumPy's float64 ``exp`` calls under
-the numerics profile (:mod:`harness.run.numerics`). So a point has the same value on either path
+pairwise order), products over an axis and ``cumsum`` run left to right as NumPy's do, a maximum is
+NaN if any entry is, and ``exp``, ``sin`` and ``cos`` are the C library's, which is what NumPy's
+float64 ufuncs call under the numerics profile (:mod:`harness.run.numerics`). The scalable
+functions use their twin up to D = :data:`~problems.numpy_order.NUMPY_SUM_MAX` and their NumPy
+form above it (where NumPy's pairwise sum splits the row). So a point has the same value on either path
 (``tests/test_classical_kernels.py``, on random points, the box's corners and far outside it).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numba
 import numpy as np
 
-from problems.numpy_order import numpy_sum
+from problems.numpy_order import NUMPY_SUM_MAX, numpy_sum
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
 
@@ -84,6 +89,83 @@ def _shekel(X, a, c, out):
         out[p] = -numpy_sum(inverse, 0, c.size)
 
 
+@_jit
+def _sphere(X, out):
+    terms = np.empty(X.shape[1])
+    for p in range(X.shape[0]):
+        for i in range(X.shape[1]):
+            terms[i] = X[p, i] * X[p, i]
+        out[p] = numpy_sum(terms, 0, terms.size)
+
+
+@_jit
+def _schwefel_2_22(X, out):
+    terms = np.empty(X.shape[1])
+    for p in range(X.shape[0]):
+        product = 1.0
+        for i in range(X.shape[1]):
+            terms[i] = abs(X[p, i])
+            product *= terms[i]
+        out[p] = numpy_sum(terms, 0, terms.size) + product
+
+
+@_jit
+def _schwefel_1_2(X, out):
+    terms = np.empty(X.shape[1])
+    for p in range(X.shape[0]):
+        running = 0.0
+        for i in range(X.shape[1]):
+            running = X[p, i] if i == 0 else running + X[p, i]
+            terms[i] = running * running
+        out[p] = numpy_sum(terms, 0, terms.size)
+
+
+@_jit
+def _schwefel_2_21(X, out):
+    for p in range(X.shape[0]):
+        top, nan = 0.0, False
+        for i in range(X.shape[1]):
+            a = abs(X[p, i])
+            top = a if a > top else top
+            nan |= a != a
+        out[p] = np.nan if nan else top
+
+
+@_jit
+def _schwefel_2_26(X, out):
+    terms = np.empty(X.shape[1])
+    for p in range(X.shape[0]):
+        for i in range(X.shape[1]):
+            x = X[p, i]
+            terms[i] = -x * math.sin(math.sqrt(abs(x)))
+        out[p] = numpy_sum(terms, 0, terms.size)
+
+
+@_jit
+def _ackley(X, out):
+    squares, waves = np.empty(X.shape[1]), np.empty(X.shape[1])
+    dim, turn = X.shape[1], 2.0 * np.pi
+    for p in range(X.shape[0]):
+        for i in range(dim):
+            x = X[p, i]
+            squares[i] = x * x
+            waves[i] = math.cos(turn * x)
+        radius = math.sqrt(numpy_sum(squares, 0, dim) / dim)
+        out[p] = -20.0 * math.exp(-0.2 * radius) - math.exp(numpy_sum(waves, 0, dim) / dim) + 20.0 + np.e
+
+
+@_jit
+def _griewank(X, roots, out):
+    squares = np.empty(X.shape[1])
+    for p in range(X.shape[0]):
+        product = 1.0
+        for i in range(X.shape[1]):
+            x = X[p, i]
+            squares[i] = x * x
+            product *= math.cos(x / roots[i])
+        out[p] = numpy_sum(squares, 0, squares.size) / 4000.0 - product + 1.0
+
+
 def _points(X) -> tuple[np.ndarray, tuple]:
     """``X`` (..., D) as contiguous float64 rows (n, D), and the shape of the values."""
     X = np.asarray(X, dtype=float)
@@ -126,3 +208,56 @@ def hartman(c, a, p):
 def shekel(a, c, m):
     """Shekel m (f13-f15), the first m centres ``a`` and widths ``c``."""
     return compiled(_shekel, a[:m], c[:m])
+
+
+def scalable(kernel, definition, constants_of_dim=None):
+    """A vectorised ``fn(X) -> F`` for a function of any D: ``kernel(rows, *constants, out)`` (compiled, the
+    constants ``constants_of_dim(D)`` made once per D) up to D = NUMPY_SUM_MAX, ``definition`` (its NumPy
+    form) above."""
+    constants = functools.lru_cache(maxsize=8)(lambda D: () if constants_of_dim is None else constants_of_dim(D))
+
+    def fn(X):
+        rows, shape = _points(X)
+        D = rows.shape[1]
+        if not 1 <= D <= NUMPY_SUM_MAX:
+            return definition(np.asarray(X, dtype=float))
+        out = np.empty(len(rows))
+        kernel(rows, *constants(D), out)
+        return out.reshape(shape)
+
+    return fn
+
+
+def sphere(definition):
+    """f1 (Sphere); ``definition`` its NumPy form."""
+    return scalable(_sphere, definition)
+
+
+def schwefel_2_22(definition):
+    """f2 (Schwefel 2.22)."""
+    return scalable(_schwefel_2_22, definition)
+
+
+def schwefel_1_2(definition):
+    """f3 (Schwefel 1.2)."""
+    return scalable(_schwefel_1_2, definition)
+
+
+def schwefel_2_21(definition):
+    """f4 (Schwefel 2.21)."""
+    return scalable(_schwefel_2_21, definition)
+
+
+def schwefel_2_26(definition):
+    """f5 (Schwefel 2.26)."""
+    return scalable(_schwefel_2_26, definition)
+
+
+def ackley(definition):
+    """f6 (Ackley)."""
+    return scalable(_ackley, definition)
+
+
+def griewank(definition):
+    """f7 (Griewank): the divisors sqrt(i), i = 1..D, as NumPy computes them."""
+    return scalable(_griewank, definition, lambda D: (np.sqrt(np.arange(1, D + 1)),))

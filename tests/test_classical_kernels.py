@@ -1,4 +1,4 @@
-"""The compiled fixed-dimension functions give their NumPy definitions' bits, and NumPy-order sums are NumPy's."""
+"""The compiled Table 1 functions give their NumPy definitions' bits, and NumPy-order sums are NumPy's."""
 
 import math
 from functools import partial
@@ -21,6 +21,8 @@ DEFINITIONS = {
     "f14": partial(c.shekel, m=7),
     "f15": partial(c.shekel, m=10),
 }
+SCALABLE = {"f1": c.sphere, "f2": c.schwefel_2_22, "f3": c.schwefel_1_2, "f4": c.schwefel_2_21,
+            "f5": c.schwefel_2_26, "f6": c.ackley, "f7": c.griewank}
 
 
 def _points(problem, rng, n=20_000):
@@ -51,8 +53,27 @@ def test_compiled_function_is_its_numpy_definition_bit_for_bit(name):
     assert problem.fn(X[0]).shape == () and problem.fn(X[0]) == expected[0]
 
 
+@pytest.mark.parametrize("dim", [1, 2, 7, 8, 30, NUMPY_SUM_MAX, NUMPY_SUM_MAX + 1])
+@pytest.mark.parametrize("name", sorted(SCALABLE))
+def test_compiled_scalable_function_is_its_numpy_definition_bit_for_bit(name, dim):
+    """f1-f7 at dims below, at and above NumPy's unrolling (8) and its pairwise split (128: the NumPy form
+    itself above it), with NaN, inf, ±0 and huge coordinates, in a batch and a strided view."""
+    problem = problems.get(name, dim=dim)
+    rng = np.random.default_rng(dim * 100 + int(name[1:]))
+    X = _points(problem, rng, n=3000)
+    X[::97, 0], X[1::97, -1] = np.nan, -np.inf
+    with np.errstate(all="ignore"):
+        expected = SCALABLE[name](X)
+        got = problem.fn(X)
+        np.testing.assert_array_equal(got, expected)
+        finite = ~np.isnan(expected)
+        assert np.array_equal(np.signbit(got[finite]), np.signbit(expected[finite]))
+        np.testing.assert_array_equal(problem.fn(X[:150].reshape(3, 50, -1)), expected[:150].reshape(3, 50))
+        np.testing.assert_array_equal(problem.fn(X[::7]), expected[::7])
+
+
 def test_compiled_functions_reach_their_optima():
-    for name in DEFINITIONS:
+    for name in [*DEFINITIONS, *SCALABLE]:
         problem = problems.get(name)
         assert problem(np.asarray(problem.minimiser)) == pytest.approx(problem.optimum, rel=1e-15, abs=1e-15), name
 

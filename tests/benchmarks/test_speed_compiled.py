@@ -3,9 +3,9 @@
 ``python -m pytest tests/benchmarks/test_speed_compiled.py``: HHO's in-place sweep (``hho_fused``,
 numba) against :meth:`HHO.in_place_reference` on the same states; the block fills of uniforms and
 normals (``harness.run.pcg64``) against ``Generator.random`` and ``Generator.standard_normal`` run by run;
-the fixed-dimension functions
-(``problems.classical_kernels``) against their NumPy definitions, on one point per run (HHO's dives)
-and on a whole population; the horizon cost under Eq. 53 (``problems.trajectory.compiled``) against
+the update rules of ``optimizers.metaheuristics.fused`` (GWO's hunting, PSO's velocity, DBO's rollers)
+against their NumPy definitions; the Table 1 functions (``problems.classical_kernels``) against their
+NumPy definitions, on one point per run (HHO's dives) and on a whole population; the horizon cost under Eq. 53 (``problems.trajectory.compiled``) against
 its NumPy path; and an IPOPT-NMPC step with the NLP as compiled C (``optimizers.exact.codegen``)
 against CasADi's virtual machine. The compiled side is timed by pytest-benchmark; the reference is
 timed once per round in the (untimed) setup, so machine drift hits both; the speed-up goes to
@@ -22,7 +22,9 @@ import pytest
 import problems
 from harness.bench.costs import hho_mid_run
 from harness.run import pcg64
+from harness.run.streams import Streams
 from harness.run.numerics import cpu_model
+from optimizers.metaheuristics import dbo, fused, gwo, pso
 from problems import classical
 from problems import trajectory as tr
 
@@ -71,14 +73,39 @@ def test_compiled_fills_against_the_generators(benchmark, kind, runs):
     benchmark.extra_info["ns_per_number"] = benchmark.stats.stats.median / out.size * 1e9
 
 
-DEFINITIONS = {"f10": classical.goldstein_price, "f12": partial(classical.hartman, c=classical.HARTMAN_C,
+def _update_cases():
+    """Each compiled update rule of ``optimizers.metaheuristics.fused`` and its NumPy definition, on a
+    (100, 30, 30) state with random numbers from the streams: ``{name: (compiled, numpy, args)}``."""
+    streams, rng = Streams(range(100)), np.random.default_rng(4)
+    x, pX, XX = (rng.uniform(-100, 100, (100, 30, 30)) for _ in range(3))
+    leaders = [rng.uniform(-100, 100, (100, 30)) for _ in range(3)]
+    r1, r2 = streams.random(3, 30, 30), streams.random(3, 30, 30)
+    alpha, degrees = np.where(streams.random(30, 1) > 0.1, 1.0, -1.0), streams.integers(1, 181, 30, 1)
+    obstacle = streams.random(1, 1) >= 0.9
+    return {
+        "GWO hunting": (fused.gwo_hunting, gwo.hunting, (x, *leaders, 1.3, r1, r2)),
+        "PSO velocity": (lambda *a: fused.pso_move(*a)[0], lambda v, x, p, g, *rest: pso.velocity(v, x, p, g[:, None], *rest),
+                         (XX, x, pX, leaders[0], 0.7, 2.0, 2.0, r1[:, 0], r2[:, 0], np.full(30, 40.0))),
+        "DBO rolling": (fused.dbo_roll, lambda pX, XX, worst, alpha, degrees, obstacle, b, k: np.where(
+            obstacle, dbo.dancing(pX, XX, degrees * np.pi / 180), dbo.rolling(pX, XX, worst[:, None], alpha, b, k)),
+                        (pX, XX, leaders[0], alpha, degrees, obstacle, 0.3, 0.1)),
+    }
+
+
+@pytest.mark.parametrize("name", ["GWO hunting", "PSO velocity", "DBO rolling"])
+def test_compiled_update_rule_against_its_numpy_definition(benchmark, name):
+    compiled, numpy, args = _update_cases()[name]
+    against(benchmark, compiled, numpy, args, rounds=50)
+
+
+DEFINITIONS = {"f1": classical.sphere, "f5": classical.schwefel_2_26, "f10": classical.goldstein_price, "f12": partial(classical.hartman, c=classical.HARTMAN_C,
                                                                  a=classical.HARTMAN6_A, p=classical.HARTMAN6_P),
                "f15": partial(classical.shekel, m=10)}
 
 
 @pytest.mark.parametrize("points", [1, 30])
 @pytest.mark.parametrize("name", sorted(DEFINITIONS))
-def test_compiled_fixed_dimension_function_against_its_numpy_definition(benchmark, name, points):
+def test_compiled_table1_function_against_its_numpy_definition(benchmark, name, points):
     problem = problems.get(name)
     X = np.random.default_rng(1).uniform(problem.lower, problem.upper, (100, points, problem.dim))
     against(benchmark, problem.fn, DEFINITIONS[name], (X,), rounds=200)
