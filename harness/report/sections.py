@@ -35,6 +35,7 @@ def document(analysis: Analysis, *, against: Analysis | None = None, command: st
         blocks.append(Text(f"Missing (named by the experiment but not registered when the data were taken): "
                            f"{', '.join(ds.meta['missing'])}."))
     if analysis.aggregates:  # a suite: pooled views first, then the per-function statistics in one table each
+        blocks += _cma_start(ds)
         blocks += _suite(analysis) + _archive(analysis, archives) + _significance(analysis) + _rankings(analysis)
         blocks += _early_ends(analysis)
         blocks += _results(analysis)
@@ -64,6 +65,27 @@ def _setup(ds: Dataset) -> str:
     return (f"Seeds: {len(e['seeds'])} ({tables.seed_range(e['seeds'])}); population {e['pop_size']}; {budget}.{fewer} "
             f"{ok:,} runs finished, {len(ds.runs) - ok:,} failed. Statistics are over the seeds, of the best value "
             f"each run found.")
+
+
+#: Where CMA-ES starts on BBOB, ours against COCO's convention (measured: docs/bbob.md, "CMA-ES's start").
+CMA_START = (
+    "{who} (pycma) start each run, and each restart, from x0 uniform in the box with σ0 = 2.5, a quarter of its "
+    "width. COCO's example experiment starts from the box centre (cocoex's initial_solution_proposal, and at a "
+    "restart a point triangular about it) with σ0 = 2, which on the classical functions (optimum at the origin) "
+    "would be a centre bias. Measured on instances 1–5 of bbob-quick's setup (docs/bbob.md), COCO's setting "
+    "raises plain CMA-ES's mean ECDF area from 0.155 to 0.167, ahead on 38 of the 48 (function, dimension) "
+    "blocks: read our CMA-ES columns as a little below what COCO's convention gives.")
+
+
+def _cma_start(ds: Dataset) -> list:
+    """The note on CMA-ES's start for a BBOB suite with a CMA-ES started as ours starts it (x0 uniform)."""
+    labels = [a["label"] for a in ds.meta["algorithms"]
+              if a["implementation"] == "CMA-ES" and a["params"].get("x0", "uniform") == "uniform"
+              and a["params"].get("sigma0") == 0.25]
+    bbob = all(p["name"].startswith("bbob_") for p in ds.meta["problems"])
+    if not labels or not bbob:
+        return []
+    return [Text(CMA_START.format(who=" and ".join(labels)))]
 
 
 def _of_the_paper(ds: Dataset) -> bool:
