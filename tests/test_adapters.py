@@ -11,7 +11,6 @@ import gc
 import importlib
 import subprocess
 import sys
-import threading
 
 import numpy as np
 import pytest
@@ -332,10 +331,13 @@ def test_l_bfgs_b_finds_the_sphere_optimum():
 # -- threads and missing libraries ------------------------------------------------------------------------
 
 
-def test_l_bfgs_b_threads_end_with_the_run():
-    minimize("L-BFGS-B", "f1", seeds=range(4), iterations=20, dim=3)  # ends with every thread mid-start
+def test_l_bfgs_b_coroutines_end_with_the_run():
+    ctx, state = drive("L-BFGS-B", "f1", range(4), iterations=20, dim=3)  # every start mid-way
+    runs = list(state.runs)
+    assert not any(run.coroutine.dead for run in runs)
+    del state
     gc.collect()
-    assert not [t for t in threading.enumerate() if t.name == "beetlebench L-BFGS-B"]
+    assert all(run.coroutine.dead for run in runs)
 
 
 @pytest.mark.parametrize("name, module", [("CMA-ES", "cma"), ("IPOP-CMA-ES", "cma"), ("NGOpt", "nevergrad"),

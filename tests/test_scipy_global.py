@@ -9,7 +9,7 @@ methods giving one run for every seed of a classical function (and one per insta
 same alone or in a batch, and one-line errors for what scipy cannot take.
 """
 
-import threading
+import gc
 
 import numpy as np
 import pytest
@@ -158,7 +158,6 @@ def test_shgo_refuses_a_dimension_its_simplicial_start_cannot_take():
     with pytest.raises(OptimizerFailure, match=r"2\*\*D \+ 1 = 2,049 vertices .* D = 11") as info:
         minimize("SHGO", "f1", seeds=[0], max_evals=100, dim=SHGO_MAX_DIM + 1)
     assert "\n" not in str(info.value)
-    assert not [t for t in threading.enumerate() if t.name == "beetlebench SHGO"]
 
 
 def test_the_yardsticks_are_registered_with_scipy():
@@ -172,10 +171,13 @@ def test_the_yardsticks_are_registered_with_scipy():
     assert optimizers.get("scipy-DE").mutation == (0.5, 1.0)
 
 
-def test_threads_end_with_the_run():
-    for name in NAMES:
-        minimize(name, "f5", seeds=range(3), iterations=15, dim=3)  # ends with every scipy call mid-way
-    import gc
+def test_the_coroutines_end_with_the_run():
+    from tests.test_adapters import drive
 
-    gc.collect()
-    assert not [t for t in threading.enumerate() if t.name.startswith("beetlebench ") and t.is_alive()]
+    for name in NAMES:
+        ctx, state = drive(name, "f5", [0, 1, 2], iterations=15, max_evals=300, dim=3)  # every call mid-way
+        runs = list(state.runs)
+        assert not any(run.coroutine.dead for run in runs)
+        del state
+        gc.collect()
+        assert all(run.coroutine.dead for run in runs)  # ended when the state was dropped

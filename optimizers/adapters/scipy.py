@@ -16,22 +16,24 @@ box, until its budget is spent; ``restarts`` counts them. The first starts are t
 points (``minimize(initial=...)``: ``accepts_initial``), the others are drawn from the run's own
 generator.
 
-Batching. ``minimize`` is a blocking loop that calls the objective, so each run's ``minimize`` runs in
-its own (daemon) thread, and its objective hands its points to the harness and waits (the design of
-Nevergrad's "recast" optimizers; :class:`Threaded` is that machinery, which the global optimizers of
-:mod:`optimizers.adapters.scipy_global` share). Every step, each run's latest request is served from one
-``ctx.evaluate`` call over all runs: a function value (1 point) or, through scipy's ``workers`` option
-(scipy >= 1.16: ``workers(fun, points)`` evaluates a finite-difference stencil), the D points of a
-gradient. Runs are served one after another (reply, then wait for the next request), so only one
-thread computes at a time and the numbers do not depend on thread scheduling. Every point scipy
-evaluates is charged (scipy's own ``nfev`` counts the same points); points scipy caches are not
-evaluated again. With scipy < 1.16 each stencil point is its own request (the same points and
-numbers, more steps).
+Batching. ``minimize`` is a blocking loop that calls the objective, so each run's ``minimize`` runs as
+a coroutine, a greenlet of its own (``greenlet``, the coroutines gevent runs on; they switch with
+scipy's C and Fortran frames on the stack), and its objective hands its points to the harness and
+waits (the design of Nevergrad's "recast" optimizers, without their threads; :class:`Coroutine` is
+that machinery, which the global optimizers of :mod:`optimizers.adapters.scipy_global` share). Every
+step, each run's latest request is served from one ``ctx.evaluate`` call over all runs: a function
+value (1 point) or, through scipy's ``workers`` option (scipy >= 1.16: ``workers(fun, points)``
+evaluates a finite-difference stencil), the D points of a gradient. Runs are resumed one after another
+in the harness's own thread (a switch into the run's greenlet with its values, back at its next
+request: a microsecond, where a hand-off between threads costs an OS thread switch each way), so the
+numbers do not depend on any scheduling. Every point scipy evaluates is charged (scipy's own ``nfev``
+counts the same points); points scipy caches are not evaluated again. With scipy < 1.16 each stencil
+point is its own request (the same points and numbers, more steps).
 
 Budget. ``evaluations()`` is ``(1, 1)``: ``init`` evaluates every run's ``f(x0)``; a step serves one
 request (1 or D points), so the schedule's ``T`` is the evaluation budget and the loop ends when every
 run is exhausted. A request larger than what the run has left is cut to what is left (the context
-charges those points) and the run is over: its thread is stopped. Values the context turns to +inf
+charges those points) and the run is over: its coroutine is ended. Values the context turns to +inf
 (NaN objectives) are handed to scipy as +inf. What the adapter changes: when the current iterate's
 value is +inf, scipy's finite differences give a NaN gradient and its line search then asks for
 points with NaN coordinates until it gives up (``ABNORMAL`` after ``maxls`` tries); the adapter ends
@@ -44,8 +46,6 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import functools
-import queue
-import threading
 import warnings
 import weakref
 
@@ -56,7 +56,7 @@ from optimizers.registry import register
 
 
 class _Stop(BaseException):
-    """Raised inside a run's objective to end its thread (the run is over, or the state was dropped)."""
+    """Thrown into a run's coroutine to end it (the run is over, or the state was dropped)."""
 
 
 class _Broken(Exception):
@@ -64,53 +64,54 @@ class _Broken(Exception):
     start is over (the run restarts), nothing is evaluated or charged."""
 
 
-_RETURNED = "returned"  # the thread's last message when scipy's call returned (the run is over)
+_RETURNED = "returned"  # the coroutine's last message when scipy's call returned (the run is over)
 
 
 class _Run:
-    """One run's thread and the hand-off with it: ``requests`` (thread -> harness) and ``replies``.
+    """One run's coroutine: a greenlet running ``work(run)``, a blocking scipy call whose objective calls
+    :meth:`ask`. :meth:`resume` runs it up to its next message: a request ``(start, X)``, ``None`` when
+    scipy raised (``error`` holds it) or :data:`_RETURNED` when scipy's call returned by itself."""
 
-    The thread runs ``work(run)``, a blocking scipy call whose objective calls :meth:`ask`. Its last
-    message is ``None`` when scipy raised (``error`` holds it) and :data:`_RETURNED` when scipy's call
-    returned by itself."""
+    def __init__(self, work):
+        import greenlet
 
-    def __init__(self, work, name: str):
-        self.requests: queue.SimpleQueue = queue.SimpleQueue()
-        self.replies: queue.SimpleQueue = queue.SimpleQueue()
-        self.starts = 0  # starts the thread has made (it counts them)
+        self.starts = 0  # starts the coroutine has made (it counts them)
         self.start = 0  # the start of the latest request the harness took
         self.error: BaseException | None = None
         self.over = False
         self.cut = False
-        self.thread = threading.Thread(target=_main, args=(work, self), daemon=True, name=name)
-        self.thread.start()
+        self.values = None  # the values of the latest request, handed back at the next resume
+        self.coroutine = greenlet.greenlet(functools.partial(_main, work, self))
 
     def ask(self, X: np.ndarray) -> np.ndarray:
-        """In the thread: hand the points ``X`` (k, D) to the harness and wait for their values (k,)."""
-        self.requests.put((self.starts, X))
-        values = self.replies.get()
-        if values is None:
-            raise _Stop
-        return values
+        """In the coroutine: hand the points ``X`` (k, D) to the harness and wait for their values (k,)."""
+        return self.coroutine.parent.switch((self.starts, X))
+
+    def resume(self):
+        values, self.values = self.values, None
+        return self.coroutine.switch() if values is None else self.coroutine.switch(values)
 
     def stop(self) -> None:
-        """End the thread (it is waiting for a reply, or about to) and wait for it."""
-        if not self.over:
-            self.over = True
-            self.replies.put(None)
-        self.thread.join(timeout=10)
+        """End the coroutine (suspended in :meth:`ask`, or not started)."""
+        import greenlet
+
+        self.over = True
+        if self.coroutine:  # started and not dead
+            try:
+                self.coroutine.throw(_Stop)
+            except greenlet.error:  # dropped in another thread than its own: greenlet unwinds it there
+                pass
 
 
-def _main(work, run: _Run) -> None:
+def _main(work, run: _Run):
     try:
         work(run)
     except _Stop:
-        return
-    except BaseException as exc:  # handed to the harness at the next request
+        return None
+    except BaseException as exc:  # handed to the harness at its next resume
         run.error = exc
-        run.requests.put(None)
-    else:
-        run.requests.put(_RETURNED)
+        return None
+    return _RETURNED
 
 
 def _stop_all(runs) -> None:
@@ -119,8 +120,8 @@ def _stop_all(runs) -> None:
 
 
 @dataclasses.dataclass(frozen=True)
-class Threaded(AskTell):
-    """Base of the scipy adapters: each run's blocking scipy call in its thread (see the module docstring).
+class Coroutine(AskTell):
+    """Base of the scipy adapters: each run's blocking scipy call as a coroutine (see the module docstring).
 
     A subclass implements :meth:`_work`, the scipy call of one run, whose objective is ``run.ask``.
     ``evaluations()`` is ``(1, 1)``: ``init`` serves every run's first request, each step one request.
@@ -132,14 +133,15 @@ class Threaded(AskTell):
 
     def require_libraries(self) -> None:
         require("scipy.optimize", type(self).implementation, "scipy")
+        require("greenlet", type(self).implementation, "greenlet")
 
     def evaluations(self, pop_size: int) -> tuple[int, int]:
         return 1, 1
 
     def _work(self, run: _Run, *, rng: np.random.Generator, lower: np.ndarray, upper: np.ndarray,
               budget: int | None, starts: list) -> None:
-        """The run's scipy call (in its thread): ``rng`` its generator, ``budget`` the run's evaluations
-        (None: no evaluation budget), ``starts`` the harness's starting points for it."""
+        """The run's scipy call (in its coroutine): ``rng`` its generator, ``budget`` the run's
+        evaluations (None: no evaluation budget), ``starts`` the harness's starting points for it."""
         raise NotImplementedError
 
     def _start(self, ctx, r: int, seeds) -> _Run:
@@ -147,7 +149,7 @@ class Threaded(AskTell):
                                  upper=ctx.upper.copy(),
                                  budget=None if ctx.max_evals is None else int(ctx.max_evals),
                                  starts=[] if ctx.initial is None else list(ctx.initial[r]))
-        return _Run(work, f"beetlebench {type(self).implementation}")
+        return _Run(work)
 
     def _closer(self, state):
         return weakref.finalize(state, _stop_all, list(state.runs))
@@ -159,7 +161,7 @@ class Threaded(AskTell):
 
     def step(self, ctx, state):
         """One request of every run whose scipy call goes on (once all have returned, the loop idles to
-        its end); scipy's warnings silenced for the whole step, the threads' turns included."""
+        its end); scipy's warnings silenced once for the whole step, the runs' turns included."""
         if not state.finished.all():
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
@@ -172,7 +174,7 @@ class Threaded(AskTell):
     def _ask(self, run: _Run, left: int):
         if run.over:
             return None
-        message = run.requests.get()
+        message = run.resume()
         if message is None or message is _RETURNED:
             run.over = True
             if message is None:
@@ -188,7 +190,7 @@ class Threaded(AskTell):
         if run.cut or not complete:
             run.stop()
         else:
-            run.replies.put(F.copy())
+            run.values = F.copy()
 
     def _exhausted(self, run: _Run) -> None:
         run.stop()
@@ -209,9 +211,9 @@ def _batched_differences() -> bool:
 
 
 @dataclasses.dataclass(frozen=True)
-class LBFGSB(Threaded):
+class LBFGSB(Coroutine):
     """L-BFGS-B (Byrd, Lu, Nocedal & Zhu 1995) from scipy, restarted from uniform points until the budget
-    is spent; one scipy ``minimize`` per run, each in its thread (see the module docstring).
+    is spent; one scipy ``minimize`` per run, each a coroutine (see the module docstring).
 
     Parameters (scipy's ``minimize(method="L-BFGS-B")`` options, with scipy's defaults)
     ----------
@@ -251,7 +253,7 @@ class LBFGSB(Threaded):
                 raise ValueError(f"{name} must be positive, got {value!r}")
 
     def _work(self, run: _Run, *, rng, lower, upper, budget, starts) -> None:
-        """scipy's L-BFGS-B from one start after another until the thread is told to stop."""
+        """scipy's L-BFGS-B from one start after another until the coroutine is ended."""
         from scipy.optimize import Bounds, minimize
 
         def ask(X):

@@ -1,9 +1,9 @@
 """scipy's global optimisers as yardsticks: DIRECT, DIRECT-L, SHGO, dual annealing, differential evolution.
 
-What runs is scipy's own function with scipy's defaults, one call per run, each in its thread, its
-objective handing one point at a time to the harness (:class:`optimizers.adapters.scipy.Threaded`, the
+What runs is scipy's own function with scipy's defaults, one call per run, each a coroutine whose
+objective hands one point at a time to the harness (:class:`optimizers.adapters.scipy.Coroutine`, the
 machinery L-BFGS-B uses): every step evaluates each run's pending point, all runs in one
-``ctx.evaluate`` call. Library: SciPy (``scipy.optimize``), a dependency of beetlebench.
+``ctx.evaluate`` call. Library: SciPy (``scipy.optimize``), a dependency of beetlebench, and greenlet.
 
 - ``DIRECT`` — ``scipy.optimize.direct(locally_biased=False)``: Jones' original DIRECT (Jones, D. R.,
   Perttunen, C. D. & Stuckman, B. E. "Lipschitzian optimization without the Lipschitz constant."
@@ -59,7 +59,7 @@ import math
 
 import numpy as np
 
-from optimizers.adapters.scipy import Threaded, _Run
+from optimizers.adapters.scipy import Coroutine, _Run
 from optimizers.registry import register
 
 #: The largest dimension SHGO's simplicial sampling is run at (its start triangulates the hypercube:
@@ -73,7 +73,7 @@ DE_STRATEGIES = ("best1bin", "best1exp", "rand1bin", "rand1exp", "rand2bin", "ra
 
 
 @dataclasses.dataclass(frozen=True)
-class Global(Threaded):
+class Global(Coroutine):
     """One scipy call per run, which ends the run when it returns (no restart)."""
 
     ends_by_itself = True
