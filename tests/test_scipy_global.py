@@ -181,3 +181,18 @@ def test_the_coroutines_end_with_the_run():
         del state
         gc.collect()
         assert all(run.coroutine.dead for run in runs)  # ended when the state was dropped
+
+
+def test_a_bbob_report_with_scipys_direct_says_how_it_differs_from_the_archives():
+    from types import SimpleNamespace
+
+    from harness.report import sections
+
+    def meta(problem, *algorithms):
+        return SimpleNamespace(meta={"problems": [{"name": problem}], "algorithms": [
+            {"label": a, "implementation": "DIRECT" if a.startswith("DIRECT") else a} for a in algorithms]})
+
+    (note,) = sections._direct_note(meta("bbob_f001@5", "DIRECT", "DIRECT-L", "PSO"))
+    assert note.text.startswith("DIRECT and DIRECT-L are scipy's") and "[−6, 6]^D" in note.text
+    assert sections._direct_note(meta("f1", "DIRECT")) == []  # not a BBOB suite
+    assert sections._direct_note(meta("bbob_f001@5", "PSO")) == []

@@ -35,7 +35,7 @@ def document(analysis: Analysis, *, against: Analysis | None = None, command: st
         blocks.append(Text(f"Missing (named by the experiment but not registered when the data were taken): "
                            f"{', '.join(ds.meta['missing'])}."))
     if analysis.aggregates:  # a suite: pooled views first, then the per-function statistics in one table each
-        blocks += _cma_start(ds)
+        blocks += _cma_start(ds) + _direct_note(ds)
         blocks += _suite(analysis) + _archive(analysis, archives) + _significance(analysis) + _rankings(analysis)
         blocks += _early_ends(analysis)
         blocks += _results(analysis)
@@ -86,6 +86,23 @@ def _cma_start(ds: Dataset) -> list:
     if not labels or not bbob:
         return []
     return [Text(CMA_START.format(who=" and ".join(labels)))]
+
+
+#: scipy's DIRECT against the archive's (measured: docs/bbob.md, "scipy's DIRECT beside the archive's DIRECT").
+DIRECT_NOTE = (
+    "{who} are scipy's (Gablonsky's DIRECT 2.0.4) with scipy's defaults, on BBOB's [−5, 5]^D and handed f − f_opt; "
+    "its vol_tol = 1e-16 ends most runs well before the budget. The archive's DIRECT (Pošík 2009) is Finkel's "
+    "MATLAB DIRECT.m on [−6, 6]^D, which divides fewer rectangles per iteration and ran to the target or 1e5 "
+    "evaluations: on 5-D f1 it reaches 1e-8 at 1,897–2,718 evaluations, where scipy's DIRECT stops at 2,397–2,797 "
+    "short of it (and with vol_tol = 0 gets there at 4,575–6,564); on 2-D f1 both within 373–495.")
+
+
+def _direct_note(ds: Dataset) -> list:
+    """The note on scipy's DIRECT against the archive's for a BBOB suite that ran it."""
+    labels = [a["label"] for a in ds.meta["algorithms"] if a["implementation"] == "DIRECT"]
+    if not labels or not all(p["name"].startswith("bbob_") for p in ds.meta["problems"]):
+        return []
+    return [Text(DIRECT_NOTE.format(who=" and ".join(labels)))]
 
 
 def _of_the_paper(ds: Dataset) -> bool:
