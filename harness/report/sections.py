@@ -73,8 +73,9 @@ CMA_START = (
     "width. COCO's example experiment starts from the box centre (cocoex's initial_solution_proposal, and at a "
     "restart a point triangular about it) with σ0 = 2, which on the classical functions (optimum at the origin) "
     "would be a centre bias. Measured on instances 1–5 of bbob-quick's setup (docs/bbob.md), COCO's setting "
-    "raises plain CMA-ES's mean ECDF area from 0.155 to 0.167, ahead on 38 of the 48 (function, dimension) "
-    "blocks: read our CMA-ES columns as a little below what COCO's convention gives.")
+    "raises plain CMA-ES's mean ECDF area from 0.155 to 0.167 (ahead on 38 of the 48 (function, dimension) "
+    "blocks) and IPOP-CMA-ES's from 0.160 to 0.171 (37 of 48): read our CMA-ES columns as a little below what "
+    "COCO's convention gives.")
 
 
 def _cma_start(ds: Dataset) -> list:
