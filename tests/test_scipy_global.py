@@ -194,5 +194,6 @@ def test_a_bbob_report_with_scipys_direct_says_how_it_differs_from_the_archives(
 
     (note,) = sections._direct_note(meta("bbob_f001@5", "DIRECT", "DIRECT-L", "PSO"))
     assert note.text.startswith("DIRECT and DIRECT-L are scipy's") and "[−6, 6]^D" in note.text
+    assert sections._direct_note(meta("bbob_f001@5", "DIRECT"))[0].text.startswith("DIRECT is scipy's")
     assert sections._direct_note(meta("f1", "DIRECT")) == []  # not a BBOB suite
     assert sections._direct_note(meta("bbob_f001@5", "PSO")) == []

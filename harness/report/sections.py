@@ -91,7 +91,7 @@ def _cma_start(ds: Dataset) -> list:
 
 #: scipy's DIRECT against the archive's (measured: docs/bbob.md, "scipy's DIRECT beside the archive's DIRECT").
 DIRECT_NOTE = (
-    "{who} are scipy's (Gablonsky's DIRECT 2.0.4) with scipy's defaults, on BBOB's [−5, 5]^D and handed f − f_opt; "
+    "{who} scipy's (Gablonsky's DIRECT 2.0.4) with scipy's defaults, on BBOB's [−5, 5]^D and handed f − f_opt; "
     "its vol_tol = 1e-16 ends most runs well before the budget. The archive's DIRECT (Pošík 2009) is Finkel's "
     "MATLAB DIRECT.m on [−6, 6]^D, which divides fewer rectangles per iteration and ran to the target or 1e5 "
     "evaluations: on 5-D f1 it reaches 1e-8 at 1,897–2,718 evaluations, where scipy's DIRECT stops at 2,397–2,797 "
@@ -103,7 +103,7 @@ def _direct_note(ds: Dataset) -> list:
     labels = [a["label"] for a in ds.meta["algorithms"] if a["implementation"] == "DIRECT"]
     if not labels or not all(p["name"].startswith("bbob_") for p in ds.meta["problems"]):
         return []
-    return [Text(DIRECT_NOTE.format(who=" and ".join(labels)))]
+    return [Text(DIRECT_NOTE.format(who=" and ".join(labels) + (" are" if len(labels) > 1 else " is")))]
 
 
 def _of_the_paper(ds: Dataset) -> bool:
