@@ -12,8 +12,9 @@ one instance per run of the batch. Every step of the harness loop
    nothing and is charged nothing.
 
 Telling and asking one run happen back to back inside :meth:`AskTell._window`, so a library that
-keeps global state (NumPy's global random stream: Nevergrad) or computes in a background thread
-(Nevergrad's recast optimizers, our L-BFGS-B) does all of that run's work there, before the next run's.
+keeps global state (NumPy's global random stream: Nevergrad), computes in a background thread
+(Nevergrad's recast optimizers) or in a coroutine (scipy's optimisers: L-BFGS-B, DIRECT and the other
+global ones, :mod:`optimizers.adapters.scipy`) does all of that run's work there, before the next run's.
 
 Seeding. ``init`` draws two integers in ``[0, 2**32)`` per run from ``ctx.rng`` (the same for every
 run, whatever else is in the batch): the seed of the run's library random stream, and a seed for a
@@ -101,7 +102,7 @@ class AskTellState:
     asked: list
     restarts: np.ndarray
     finished: np.ndarray
-    closer: Any = None  # stops background threads when the state is dropped (L-BFGS-B)
+    closer: Any = None  # ends the runs' coroutines when the state is dropped (scipy's optimisers)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -153,7 +154,7 @@ class AskTell(Optimizer):
             yield
 
     def _closer(self, state: AskTellState):
-        """Something that ends the runs' background work when ``state`` is dropped (a ``weakref.finalize``)."""
+        """Something that ends the runs' background work (coroutines) when ``state`` is dropped (a ``weakref.finalize``)."""
         return None
 
     # -- the loop ------------------------------------------------------------------------------------
