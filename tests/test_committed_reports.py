@@ -39,7 +39,7 @@ def test_the_committed_report_is_rebuilt_from_its_canonical_data(name):
     if experiment.kind(name) == "trajectory":
         exp = trajectory_experiment.load(name)
         dataset = trajectory_canonical.read(ROOT / "results" / name).select(exp)
-        assert trajectory_report.markdown(exp, dataset) == committed
+        assert trajectory_report.markdown(exp, dataset, trajectory_report.full_gap(exp, ROOT / "results")) == committed
         assert trajectory_report.timings(exp, dataset) == (folder / "timings.md").read_text()
         return
     command = re.search(r"^Rebuild this report: (beetlebench report .*)$", committed, re.M).group(1)

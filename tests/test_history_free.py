@@ -52,7 +52,12 @@ def series(result: Trajectory) -> dict:
     return {name: getattr(result, name) for name in Trajectory.SERIES}
 
 
-@pytest.mark.parametrize("name", optimizers.available())
+#: Every registered optimizer that can plan the horizon (D = Np x 2 = 20): SHGO's simplicial start has
+#: 2**D + 1 vertices and refuses D > 10 (tests/test_scipy_global.py).
+CONTROLLERS = [name for name in optimizers.available() if name != "SHGO"]
+
+
+@pytest.mark.parametrize("name", CONTROLLERS)
 def test_a_controller_gives_the_same_bits_whatever_ran_before_in_the_process(name):
     order = ("posture4", "posture1", "posture1", "posture4")
     runs = [closed_loop(name, scenario, **SETTINGS) for scenario in order]
