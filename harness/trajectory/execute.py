@@ -16,6 +16,7 @@ import datetime
 import time
 import traceback
 
+from harness.report.canonical import mean_wall
 from harness.trajectory.loop import closed_loop
 from harness.run.execute import Summary, drive, require_libraries
 from harness.run.execute import versions
@@ -70,8 +71,6 @@ def _longest_first(task: Task, expected: dict) -> tuple:
 def expected_seconds(name: str, root=None) -> dict[tuple[str, str], float]:
     """Seconds per run by (controller label, scenario label): the mean wall time of the committed runs of
     experiment ``name`` (``results/NAME/runs.csv``); empty without them."""
-    from harness.report.canonical import mean_wall
-
     return mean_wall(name, ("label", "scenario_label"), root)
 
 
