@@ -78,6 +78,13 @@ class Optimizer:
         """Whether this solver can run on ``problem`` (exact solvers are picky)."""
         return True
 
+    def over(self, state) -> bool:
+        """Whether every run has ended by its own stopping rules (:attr:`ends_by_itself`): nothing more will be
+        evaluated, so the harness ends the schedule there and the trace keeps the final record to its end,
+        exactly what idling through the remaining iterations would leave. False here: a metaheuristic runs
+        its whole schedule."""
+        return False
+
     def require_libraries(self) -> None:
         """Import the libraries it runs on, or raise one line saying which is missing and how to install it.
 

@@ -173,6 +173,8 @@ class Context:
         points = X.reshape(R, -1, D)
         n = points.shape[1]
         active = self._in_budget(None if where is None else _mask(where, shape[:-1]).reshape(R, n), n)
+        if active is not None and self.stop_at is None and active.all():
+            active = None  # every point is charged: the same as no mask, without the gathers
         if active is None and self.stop_at is None:
             F = self._values(points)
             charged = np.full(R, n, dtype=np.int64)
@@ -257,7 +259,7 @@ class Context:
         if self.stop_at is not None and (self.best_f <= self.stop_at).any():
             going = np.broadcast_to((self.best_f > self.stop_at)[:, None], (self.n_runs, n))
             active = going if active is None else active & going
-        if self.max_evals is None:
+        if self.max_evals is None or self.max_evals - self.evals.max() >= n:  # every point fits
             return active
         rank = np.arange(1, n + 1) if active is None else np.cumsum(active, axis=1)
         in_budget = rank <= (self.max_evals - self.evals)[:, None]

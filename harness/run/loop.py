@@ -198,7 +198,7 @@ def minimize(
     trace[:, 0], evals[:, 0] = ctx.best_f, ctx.evals
     done = T
     for t in range(1, T + 1):
-        if ctx.exhausted.all():
+        if ctx.exhausted.all() or opt.over(state):
             done = t - 1
             break
         ctx.t = t

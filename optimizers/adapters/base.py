@@ -178,31 +178,20 @@ class AskTell(Optimizer):
         self._generation(ctx, state)
         return state
 
+    def over(self, state: AskTellState) -> bool:
+        return bool(state.finished.all())
+
     def _generation(self, ctx, state: AskTellState) -> None:
         """Evaluate every run's request in one call, then tell each run and ask it again."""
-        R, D = ctx.n_runs, ctx.dim
         asked = state.asked
-        sizes = np.array([0 if a is None else len(a) for a in asked])
-        n = int(sizes.max()) if R else 0
-        F = None
-        if n:
-            X = np.empty((R, n, D))
-            X[...] = _filler(ctx)
-            for r, a in enumerate(asked):
-                if a is not None:
-                    X[r, : len(a)] = a
-            where = None if (sizes == n).all() else np.arange(n) < sizes[:, None]
-            before = ctx.evals.copy()
-            F = ctx.evaluate(X, where=where)
-            charged = ctx.evals - before
-        left = remaining(ctx)
-        for r in range(R):
-            handle = state.runs[r]
+        F, charged = evaluate_requests(ctx, asked)
+        left = remaining(ctx).tolist()
+        for r, handle in enumerate(state.runs):
             with self._window(state, r):
                 if asked[r] is not None:
                     k = len(asked[r])
-                    self._tell(handle, asked[r], F[r, :k], complete=bool(charged[r] == k))
-                nxt = self._next(handle, int(left[r]))
+                    self._tell(handle, asked[r], F[r, :k], complete=charged[r] == k)
+                nxt = self._next(handle, left[r])
             asked[r] = self._checked(ctx, nxt)
             state.restarts[r] = self._restarts(handle)
             state.finished[r] = self._finished(handle)
@@ -228,13 +217,37 @@ def remaining(ctx) -> np.ndarray:
         left = np.full(ctx.n_runs, np.iinfo(np.int64).max // 4, dtype=np.int64)
     else:
         left = np.maximum(ctx.max_evals - ctx.evals, 0)
-    return np.where(ctx.exhausted, 0, left)
+    return left if ctx.stop_at is None else np.where(ctx.best_f <= ctx.stop_at, 0, left)
 
 
-def _filler(ctx) -> np.ndarray:
-    """The point in the rows nobody asked for (masked, never charged; a problem that is not pointwise
-    still sees it): the centre of the box."""
-    return ctx.clip(0.5 * (ctx.lower + ctx.upper))
+def evaluate_requests(ctx, asked: list) -> tuple[np.ndarray | None, list]:
+    """Every run's request ``asked[r]`` (k_r, D), or None, evaluated in one ``ctx.evaluate`` call of shape
+    ``(R, max k_r, D)``: ``(F (R, n) or None when nobody asked, charged: the points charged per run)``.
+
+    The rows nobody asked for hold the box's centre and are masked (never charged; a problem that is
+    not pointwise still sees them)."""
+    sizes = [0 if a is None else len(a) for a in asked]
+    n = max(sizes, default=0)
+    if not n:
+        return None, [0] * len(asked)
+    if min(sizes) == n:  # every run asked for n points (the usual case): one copy
+        X = np.concatenate(asked, dtype=float).reshape(len(asked), n, ctx.dim)
+        before = ctx.evals.copy()
+        F = ctx.evaluate(X)
+        return F, (ctx.evals - before).tolist()
+    X = np.empty((len(asked), n, ctx.dim))
+    centre = None
+    for r, a in enumerate(asked):
+        k = sizes[r]
+        if k:
+            X[r, :k] = a
+        if k < n:
+            if centre is None:
+                centre = ctx.clip(0.5 * (ctx.lower + ctx.upper))
+            X[r, k:] = centre
+    before = ctx.evals.copy()
+    F = ctx.evaluate(X, where=np.arange(n) < np.array(sizes)[:, None])
+    return F, (ctx.evals - before).tolist()
 
 
 def uniform_in_box(rng: np.random.Generator, lower, upper) -> np.ndarray:

@@ -43,7 +43,6 @@ every evaluated point is a finite point of the box.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import functools
 import warnings
@@ -51,7 +50,8 @@ import weakref
 
 import numpy as np
 
-from optimizers.adapters.base import AskTell, implementation_version, library_label, require, uniform_in_box
+from optimizers.adapters.base import (AskTell, evaluate_requests, implementation_version, library_label, remaining,
+                                      require, uniform_in_box)
 from optimizers.registry import register
 
 
@@ -84,7 +84,8 @@ class _Run:
         self.coroutine = greenlet.greenlet(functools.partial(_main, work, self))
 
     def ask(self, X: np.ndarray) -> np.ndarray:
-        """In the coroutine: hand the points ``X`` (k, D) to the harness and wait for their values (k,)."""
+        """In the coroutine: hand the points ``X`` (k >= 1, D), float, to the harness and wait for their
+        values (a list of k floats)."""
         return self.coroutine.parent.switch((self.starts, X))
 
     def resume(self):
@@ -160,16 +161,39 @@ class Coroutine(AskTell):
             return super().init(ctx)
 
     def step(self, ctx, state):
-        """One request of every run whose scipy call goes on (once all have returned, the loop idles to
-        its end); scipy's warnings silenced once for the whole step, the runs' turns included."""
-        if not state.finished.all():
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                self._generation(ctx, state)
+        """One request of every run whose scipy call goes on (once all have returned the harness ends the
+        schedule: :meth:`~optimizers.base.Optimizer.over`); scipy's warnings silenced once for the whole
+        step, the runs' turns included."""
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            self._generation(ctx, state)
         return state
 
-    def _window(self, state, r: int):
-        return contextlib.nullcontext()  # the step silences warnings once for all runs
+    def _generation(self, ctx, state):
+        """AskTell's generation with each run's turn inlined: one point per run and step is the usual
+        request here, so what the harness adds to scipy's own loop is this per-run work. A run whose
+        request was cut (the budget, or the target reached mid-request) or that has nothing left is
+        ended (its coroutine is told nothing); every other run gets its values and runs to its next
+        request."""
+        asked = state.asked
+        F, charged = evaluate_requests(ctx, asked)
+        values = None if F is None else F.tolist()
+        left = remaining(ctx).tolist()
+        for r, run in enumerate(state.runs):
+            if run.over:
+                continue
+            request = asked[r]
+            if request is not None and (run.cut or charged[r] != len(request)) or left[r] == 0:
+                run.stop()
+                asked[r] = None
+            else:
+                if request is not None:
+                    run.values = values[r][: len(request)]
+                asked[r] = self._ask(run, left[r])
+                if run.start > 1:
+                    state.restarts[r] = run.start - 1
+            if run.over:
+                state.finished[r] = True
 
     def _ask(self, run: _Run, left: int):
         if run.over:
@@ -186,20 +210,8 @@ class Coroutine(AskTell):
             X, run.cut = X[:left], True
         return X
 
-    def _tell(self, run: _Run, X, F, complete: bool) -> None:
-        if run.cut or not complete:
-            run.stop()
-        else:
-            run.values = F.copy()
-
     def _exhausted(self, run: _Run) -> None:
         run.stop()
-
-    def _restarts(self, run: _Run) -> int:
-        return max(run.start - 1, 0)
-
-    def _finished(self, run: _Run) -> bool:
-        return run.over
 
 
 def _batched_differences() -> bool:
@@ -267,7 +279,7 @@ class LBFGSB(Coroutine):
         options = dict(maxcor=self.maxcor, ftol=self.ftol, gtol=self.gtol, eps=self.eps, maxfun=self.maxfun,
                        maxiter=self.maxiter, maxls=self.maxls)
         if _batched_differences():
-            options["workers"] = lambda _fun, points: ask(np.array(list(points), dtype=float)).tolist()
+            options["workers"] = lambda _fun, points: ask(np.array(list(points), dtype=float))
         box = Bounds(lower, upper)
         while True:
             x0 = starts.pop(0) if starts else uniform_in_box(rng, lower, upper)

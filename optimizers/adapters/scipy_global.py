@@ -81,7 +81,7 @@ class Global(Coroutine):
 
 def _objective(run: _Run):
     """scipy's objective of one run: one point to the harness, its value back as a float."""
-    return lambda x: float(run.ask(np.array(x, dtype=float)[None])[0])
+    return lambda x: float(run.ask(np.asarray(x, dtype=float).reshape(1, -1))[0])
 
 
 def _check(name: str, value, *, integer: bool = False, low: float = 0.0, high: float = math.inf,
