@@ -177,7 +177,7 @@ class Context:
             active = None  # every point is charged: the same as no mask, without the gathers
         if active is None and self.stop_at is None:
             F = self._values(points)
-            charged = np.full(R, n, dtype=np.int64)
+            charged = n  # every point of every run
             finite = np.isfinite(F)
             if not finite.all():
                 self.nonfinite += n - finite.sum(axis=1)
@@ -278,14 +278,15 @@ class Context:
             )
         return F
 
-    def _record(self, points: np.ndarray, F: np.ndarray, active: np.ndarray | None, charged: np.ndarray) -> None:
+    def _record(self, points: np.ndarray, F: np.ndarray, active: np.ndarray | None, charged) -> None:
         """Keep each run's best charged point of ``points`` (R, n, D) with values ``F`` (R, n), and the
         evaluations at which it first reached each target.
 
         The first point of least value per run replaces the record if strictly better. With
         ``check_bounds`` points outside the box do not count; only points below the record could
         change it, so the (costly) box test is made for those alone. ``active`` (R, n) are the points
-        charged (None: all), ``charged`` (R,) how many: they number the points for ``first_hits``.
+        charged (None: all), ``charged`` (R,) how many (an int, the same for every run, with ``active``
+        None): they number the points for ``first_hits``.
         """
         candidate = F < self.best_f[:, None]
         if not candidate.any():
@@ -317,7 +318,7 @@ class Context:
         running = np.minimum.accumulate(F[rows], axis=1)  # (m, n) the record after each point
         first = (running[:, :, None] > t).sum(axis=1)  # (m, K) the point that first reaches each target
         n = F.shape[1]
-        before = self.evals[rows] - charged[rows]
+        before = self.evals[rows] - (charged if active is None else charged[rows])
         if active is None:
             number = before[:, None] + first + 1
         else:

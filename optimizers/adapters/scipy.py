@@ -80,7 +80,6 @@ class _Run:
         self.error: BaseException | None = None
         self.over = False
         self.cut = False
-        self.values = None  # the values of the latest request, handed back at the next resume
         self.coroutine = greenlet.greenlet(functools.partial(_main, work, self))
 
     def ask(self, X: np.ndarray) -> np.ndarray:
@@ -88,8 +87,9 @@ class _Run:
         values (a list of k floats)."""
         return self.coroutine.parent.switch((self.starts, X))
 
-    def resume(self):
-        values, self.values = self.values, None
+    def resume(self, values=None):
+        """Run the coroutine to its next message, handing it ``values``, those of its latest request
+        (None: it has made none)."""
         return self.coroutine.switch() if values is None else self.coroutine.switch(values)
 
     def stop(self) -> None:
@@ -187,18 +187,18 @@ class Coroutine(AskTell):
                 run.stop()
                 asked[r] = None
             else:
-                if request is not None:
-                    run.values = values[r][: len(request)]
-                asked[r] = self._ask(run, left[r])
+                asked[r] = self._ask(run, left[r], None if request is None else values[r][: len(request)])
                 if run.start > 1:
                     state.restarts[r] = run.start - 1
             if run.over:
                 state.finished[r] = True
 
-    def _ask(self, run: _Run, left: int):
+    def _ask(self, run: _Run, left: int, values=None):
+        """The run's next request (at most ``left`` points: a longer one is cut and the run is over), its
+        coroutine resumed with ``values``; None once scipy's call has returned."""
         if run.over:
             return None
-        message = run.resume()
+        message = run.resume(values)
         if message is None or message is _RETURNED:
             run.over = True
             if message is None:

@@ -47,9 +47,10 @@ Not vectorised. scipy evaluates one point at a time in all five with their defau
 evolution's ``vectorized=True`` (and ``workers``) force ``updating='deferred'``, another algorithm than
 scipy's default, so they are not used. The batch is over runs, as for L-BFGS-B.
 
-Bad input: a parameter scipy would refuse is refused when the adapter is built (one line naming it);
-SHGO is refused at ``init`` on a dimension whose simplicial start (the ``2**D + 1`` vertices of the
-hypercube's triangulation) exceeds :data:`SHGO_MAX_DIM`.
+Bad input: a parameter scipy would refuse is refused when the adapter is built (one line naming it).
+SHGO with simplicial sampling does not support a dimension above :data:`SHGO_MAX_DIM` (its start, the
+``2**D + 1`` vertices of the hypercube's triangulation): ``SHGO.unsupported_reason`` says so, an
+experiment leaves those problems out of its plan (and says so), ``minimize`` refuses them in one line.
 """
 
 from __future__ import annotations
@@ -81,7 +82,7 @@ class Global(Coroutine):
 
 def _objective(run: _Run):
     """scipy's objective of one run: one point to the harness, its value back as a float."""
-    return lambda x: float(run.ask(np.asarray(x, dtype=float).reshape(1, -1))[0])
+    return lambda x: float(run.ask(np.asarray(x, dtype=float)[None])[0])
 
 
 def _check(name: str, value, *, integer: bool = False, low: float = 0.0, high: float = math.inf,
@@ -156,11 +157,13 @@ class SHGO(Global):
         if self.sampling_method not in ("simplicial", "halton", "sobol"):
             raise ValueError(f"sampling_method must be 'simplicial', 'halton' or 'sobol', got {self.sampling_method!r}")
 
-    def init(self, ctx):
-        if self.sampling_method == "simplicial" and ctx.dim > SHGO_MAX_DIM:
-            raise ValueError(f"SHGO's simplicial sampling starts from the 2**D + 1 = {2**ctx.dim + 1:,} vertices "
-                             f"of the hypercube at D = {ctx.dim}: run it at D <= {SHGO_MAX_DIM}")
-        return super().init(ctx)
+    def unsupported_reason(self, problem) -> str | None:
+        """Simplicial sampling above :data:`SHGO_MAX_DIM`: its start is the ``2**D + 1`` vertices of the
+        hypercube's triangulation (an experiment plans no such run; ``minimize`` refuses it)."""
+        if self.sampling_method == "simplicial" and problem.dim > SHGO_MAX_DIM:
+            return (f"its simplicial sampling starts from the 2**D + 1 = {2**problem.dim + 1:,} vertices of the "
+                    f"hypercube at D = {problem.dim}; SHGO runs at D <= {SHGO_MAX_DIM} (or sampling_method = 'sobol')")
+        return None
 
     def _work(self, run, *, rng, lower, upper, budget, starts) -> None:
         from scipy.optimize import Bounds, shgo
