@@ -74,6 +74,7 @@ class Context:
         R, D = self.n_runs, problem.dim
         self._shape = (R, D)  # cached for evaluate(), the hot path
         self._rows = np.arange(R)
+        self._first = np.zeros(R, dtype=np.intp)  # the index of a run's only point
         self._pointwise = bool(getattr(problem, "pointwise", False))
         self._deterministic = bool(getattr(problem, "deterministic", True))
         self.evals = np.zeros(R, dtype=np.int64)
@@ -173,8 +174,6 @@ class Context:
         points = X.reshape(R, -1, D)
         n = points.shape[1]
         active = self._in_budget(None if where is None else _mask(where, shape[:-1]).reshape(R, n), n)
-        if active is not None and self.stop_at is None and active.all():
-            active = None  # every point is charged: the same as no mask, without the gathers
         if active is None and self.stop_at is None:
             F = self._values(points)
             charged = n  # every point of every run
@@ -185,29 +184,39 @@ class Context:
         else:
             if active is None:
                 active = np.ones((R, n), dtype=bool)
+            clean = False
             if self._pointwise:  # compute the points that may be charged alone
                 F = np.full((R, n), np.inf)
                 selected = points[active]
                 if len(selected):
-                    F[active] = self._values(selected[None])[0]
+                    values = self._values(selected[None])[0]
+                    F[active] = values
+                    clean = bool(np.isfinite(values).all())
+                else:
+                    clean = True
             else:
                 F = self._values(points)
-            F, active, charged = self._charge(points, F, active)
+            F, active, charged = self._charge(points, F, active, clean)
         self.evals += charged
         self._record(points, F, active, charged)
         return F.reshape(shape[:-1])
 
-    def _charge(self, points: np.ndarray, F: np.ndarray, active: np.ndarray):
+    def _charge(self, points: np.ndarray, F: np.ndarray, active: np.ndarray, clean: bool = False):
         """``(F, active, charged)`` of a request whose points ``active`` (R, n) may be charged: cut after
         each run's first point at ``stop_at``, non-finite charged values counted, every value not charged
-        (or not finite) +inf."""
+        (or not finite) +inf. ``clean``: F is that already (its active values finite, the others +inf),
+        unless ``stop_at`` cuts."""
         if self.stop_at is not None:
-            active = self._to_target(points, F, active)
-        finite = np.isfinite(F)
-        bad = active & ~finite
-        if bad.any():
-            self.nonfinite += bad.sum(axis=1)
-        return np.where(active & finite, F, np.inf), active, np.add.reduce(active, axis=1)
+            active, cut = self._to_target(points, F, active), True
+        else:
+            cut = False
+        if cut or not clean:
+            finite = np.isfinite(F)
+            bad = active & ~finite
+            if bad.any():
+                self.nonfinite += bad.sum(axis=1)
+            F = np.where(active & finite, F, np.inf)
+        return F, active, np.add.reduce(active, axis=1)
 
     def _to_target(self, points: np.ndarray, F: np.ndarray, active: np.ndarray) -> np.ndarray:
         """``active`` (R, n) without the points after each run's first active point whose value reaches
@@ -297,8 +306,11 @@ class Context:
             if outside.any():
                 F = F.copy()
                 F[runs[outside], cols[outside]] = np.inf
-        i = np.argmin(F, axis=1)
-        f = F[self._rows, i]
+        if F.shape[1] == 1:  # one point per run (HHO's dives, scipy's requests)
+            i, f = self._first, F[:, 0]
+        else:
+            i = np.argmin(F, axis=1)
+            f = F[self._rows, i]
         better = f < self.best_f
         if better.any():
             if self.targets is not None:

@@ -14,9 +14,10 @@ points (the same points for the deterministic three), so the ratio is ours / the
 
 What the ratio measures: scipy asks for one point at a time in all five, so every step of the harness
 (a ``ctx.evaluate`` call, the trace, the switch into and out of each run's greenlet) serves one point
-per run; against scipy's C DIRECT, whose own work per point is some 20 µs, that per-step cost is most
-of the difference. (A run whose scipy call returned early idles to the end of the schedule, which this
-function, where the five spend their budget, leaves out.)
+per run; against scipy's C DIRECT, whose own work per point is a few µs, that per-step cost is most of
+the difference (``Coroutine._generation`` is the lean step that keeps it within the target). DIRECT-L
+returns by itself here (scipy's ``vol_tol``, after some 600 evaluations): the schedule ends with the
+last run's return (:meth:`optimizers.base.Optimizer.over`), so its ratio is per evaluation too.
 """
 
 import os
