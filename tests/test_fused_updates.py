@@ -150,3 +150,14 @@ def test_hho_jumps_are_the_levy_steps_of_the_diving_hawks(rng, scale):
     with np.errstate(all="ignore"):
         expected[diving] = S[diving] * hho.levy_flight(u[diving], v[diving], 1.5, scale)
         assert same(fused.hho_jumps(S, u, v, diving, 1.5, scale, hho.levy_sigma(1.5)), expected)
+
+
+def test_hhos_clamp_of_a_dive_is_the_contexts_clip_bit_for_bit():
+    from optimizers.metaheuristics.hho_fused import _clamp
+
+    values = [0.0, -0.0, np.nan, np.inf, -np.inf, 1.0, -1.0, 5e-324]
+    boxes = [(0.0, 1.0), (-0.0, 0.0), (-1.0, -0.0), (0.0, -0.0), (-np.inf, np.inf), (1.0, -1.0)]
+    for lo, hi in boxes:
+        for x in values:
+            want = np.minimum(np.maximum(np.float64(x), lo), hi)  # Context.clip, lower first
+            assert np.float64(_clamp(x, lo, hi)).tobytes() == want.tobytes(), (x, lo, hi)

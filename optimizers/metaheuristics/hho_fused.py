@@ -20,6 +20,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from optimizers.metaheuristics.fused import _maximum, _minimum
+
 PERCH_ON_FAMILY, PERCH_ON_TREE, SOFT_BESIEGE, HARD_BESIEGE, SOFT_DIVE, HARD_DIVE = range(6)
 
 #: Column order of the per-hawk scalars handed to the loops: E, J, r1, r2, r3, r4.
@@ -38,9 +40,9 @@ def branches(far, near, family, still) -> np.ndarray:
 
 @_compiled
 def _clamp(x, lo, hi):
-    """``Context.clip`` of one number: NumPy's ``minimum(maximum(x, lo), hi)``, NaN kept."""
-    x = x if x >= lo or x != x else lo
-    return x if x <= hi or x != x else hi
+    """``Context.clip`` of one number: NumPy's ``minimum(maximum(x, lo), hi)``, NaN kept, the bound where
+    ``x`` equals it (-0.0 and 0.0 as NumPy gives them)."""
+    return _minimum(_maximum(x, lo), hi)
 
 
 @_compiled
