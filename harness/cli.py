@@ -342,6 +342,8 @@ def _open_store(path: Path, *, must_exist: bool = False) -> Store:
 
 def _print_summary(summary) -> int:
     print(summary.line())
+    for line in summary.not_run:
+        print(f"  not planned: {line}")
     for line in summary.errors[:10]:
         print(f"  failed: {line}")
     return 1 if summary.failed else 0
@@ -405,7 +407,7 @@ def cmd_run(args) -> int:
     if args.shard:
         i, n = _shard(args)
         exp = exp.with_seeds(experiments.shard(exp.seeds, i, n))
-    executor = _executor(args, len(exp.problems) * sum(len(exp.seeds_for(a)) for a in exp.algorithms))
+    executor = _executor(args, sum(len(exp.problems_for(a)) * len(exp.seeds_for(a)) for a in exp.algorithms))
     with _open_store(args.store) as store:
         if exp.missing:
             names = ", ".join(a.name for a in exp.missing)
@@ -619,7 +621,8 @@ def cmd_assess(args) -> int:
         raise ValueError("--on names at least one committed experiment")
     setups = assess.prepare(on, spec, results=args.results, seeds=_seeds(args))
     archives = assess.archives(setups, args.archive or ())  # read and checked before any run
-    runs = sum(len(s.experiment.problems) * len(s.experiment.seeds) for s in setups)
+    runs = sum(len(s.experiment.problems_for(a)) * len(s.experiment.seeds_for(a)) for s in setups
+               for a in s.experiment.algorithms)
     executor = executors.choose(args.workers, runs, scheduler=args.scheduler, dask_local=args.dask_local)
     with _open_store(args.store) as store:
         summaries = assess.run(setups, store, executor=executor, batch_size=args.batch_size or BATCH_SIZE["benchmark"],
@@ -634,6 +637,8 @@ def cmd_assess(args) -> int:
     written = render.write(assess.document(assessed, label, spec, command, summaries, archives), out)
     for setup, summary in zip(setups, summaries):
         print(f"{setup.name}: {summary.line()}")
+        for line in summary.not_run:
+            print(f"  not planned: {line}")
         for line in summary.errors[:5]:
             print(f"  failed: {line}")
     print(f"assessment of {label}: {written[0]} ({len(written)} files)")

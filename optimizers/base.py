@@ -74,9 +74,17 @@ class Optimizer:
         """
         return pop_size, pop_size
 
+    def unsupported_reason(self, problem) -> str | None:
+        """Why this solver cannot run on ``problem``, in a few words (a clause the harness puts after the
+        algorithm's and problem's names), or None when it can. Override this, not :meth:`supports`: the
+        reason is what an experiment's summary and report print for a pair it does not plan (an exact solver
+        on a problem without the optimal-control protocol, SHGO's simplicial sampling above D = 10), and
+        what ``minimize`` raises on such a pair. None here: a metaheuristic runs on any box."""
+        return None
+
     def supports(self, problem) -> bool:
-        """Whether this solver can run on ``problem`` (exact solvers are picky)."""
-        return True
+        """Whether this solver can run on ``problem``: :meth:`unsupported_reason` gives no reason."""
+        return self.unsupported_reason(problem) is None
 
     def over(self, state) -> bool:
         """Whether every run has ended by its own stopping rules (:attr:`ends_by_itself`): nothing more will be

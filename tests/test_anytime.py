@@ -152,9 +152,9 @@ def test_an_algorithm_with_fewer_instances_is_kept_off_the_ranking_and_named():
     assert list(board.values.columns) == ["A", "B", "C"] and board.off == {"NGOpt": "1 of 2 instances (1)"}
     assert_areas(board.values)  # the others ranked as without it
     page = report.markdown(leaderboard.document([board]))
-    assert "Not ranked (fewer instances than the others): NGOpt on 1 of 2 instances (1)." in page
+    assert "Not ranked (fewer instances or problems than the others): NGOpt on 1 of 2 instances (1)." in page
     text = report.markdown(report.document(report.analyse(ds, "A")))
-    assert "Not ranked, because they ran fewer instances than the others" in text and "NGOpt on 1 of 2 instances" in text
+    assert "Not ranked, because they ran fewer instances or problems than the others" in text and "NGOpt on 1 of 2 instances" in text
     # a ranked algorithm that lacks an instance on a block (a failed run): that block leaves the ranking
     gap = leaderboard.benchmark_board(suite(failed={("B", "f2@2", 2)}))
     assert list(gap.values.index) == ["f1@2", "f3@2"] and gap.off == {}

@@ -46,7 +46,7 @@ def test_a_score_board_ranks_the_highest_first_and_shows_its_mean():
     assert list(table["mean score"]) == ["7.975", "7.525", "6.625"]  # 10 - (1 + .1 + 5 + 2) / 4, ...
     assert board.friedman.critical_difference == pytest.approx(2.343 * np.sqrt(3 * 4 / 24), abs=1e-3)
     page = render.markdown(leaderboard.document([board]))
-    assert "Not ranked (fewer instances than the others): D on 1 of 15 instances (1)." in page
+    assert "Not ranked (fewer instances or problems than the others): D on 1 of 15 instances (1)." in page
 
 
 def test_best_per_group_ranks_within_the_group_and_lists_ties():

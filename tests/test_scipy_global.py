@@ -10,13 +10,14 @@ same alone or in a batch, and one-line errors for what scipy cannot take.
 """
 
 import gc
+import re
 
 import numpy as np
 import pytest
 
 import optimizers
 import problems
-from harness import OptimizerFailure, minimize
+from harness import minimize
 from harness.run.streams import Streams
 from optimizers.adapters.base import SEED_BOUND
 from optimizers.adapters.scipy_global import SHGO_MAX_DIM
@@ -154,8 +155,12 @@ def test_bad_parameters_are_one_line_errors(name, params, match):
     assert "\n" not in str(info.value)
 
 
-def test_shgo_refuses_a_dimension_its_simplicial_start_cannot_take():
-    with pytest.raises(OptimizerFailure, match=r"2\*\*D \+ 1 = 2,049 vertices .* D = 11") as info:
+def test_shgo_does_not_support_a_dimension_its_simplicial_start_cannot_take():
+    shgo = optimizers.get("SHGO")
+    assert shgo.supports(problems.get("f1", dim=SHGO_MAX_DIM))
+    reason = shgo.unsupported_reason(problems.get("f1", dim=SHGO_MAX_DIM + 1))
+    assert re.search(r"2\*\*D \+ 1 = 2,049 vertices .* D = 11", reason)
+    with pytest.raises(ValueError, match="optimizer 'SHGO' does not support problem 'f1'") as info:
         minimize("SHGO", "f1", seeds=[0], max_evals=100, dim=SHGO_MAX_DIM + 1)
     assert "\n" not in str(info.value)
 

@@ -31,6 +31,9 @@ Two rules of the suite's comparisons, both COCO's reading of BBOB:
   optimum, rotation and f_opt). An algorithm that ran fewer instances than the others is kept off the
   ranking (:func:`fewer_instances` names them with their instance count), and a block is ranked only
   where every ranked algorithm has every instance: a mean over other problems is not comparable.
+  So is an algorithm that does not run some problems, its optimizer not supporting them
+  (``Dataset.not_run``: SHGO above D = 10): kept off the ranking, its runs in the ECDFs of the
+  dimensions it ran.
   (In the classical experiments a seed is only a repetition, so fewer seeds are a smaller sample of
   the same thing and stay ranked.)
 - **Final precision.** In the per-problem tests of a suite's report a Δf below COCO's final
@@ -99,13 +102,14 @@ def fewer_instances(dataset: Dataset) -> dict[str, list[int]]:
 
 def areas(dataset: Dataset) -> pd.DataFrame:
     """Block (function label) x ranked algorithm: the area under each one's runtime ECDF over its runs.
+    Ranked: every algorithm but those with fewer instances and those that do not run some problems.
 
     A cell is NaN where the algorithm lacks one of the instances the ranked algorithms share (a failed
     run), so the block drops out of a ranking of complete rows; the budget of a block given in iterations
     is the most evaluations any of its runs used.
     """
     off = fewer_instances(dataset)
-    ranked = [a for a in instances(dataset) if a not in off]
+    ranked = [a for a in instances(dataset) if a not in off and a not in dataset.not_run]
     ok = dataset.ok()
     ok = ok[ok["algorithm"].isin(ranked) & ok.index.isin(dataset.runtimes.index)]
     every = set(ok["seed"])

@@ -38,7 +38,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from harness.report import fixed_target
-from harness.run.experiment import Experiment, run_key, run_spec
+from harness.run.experiment import Experiment, not_run_line, run_key, run_spec
 from harness.run.numerics import cpu_model
 from harness.run.store import Store, StoreError
 
@@ -84,6 +84,17 @@ class Dataset:
     def algorithms(self) -> list[str]:
         """Labels of the algorithms that have runs, in the experiment's order."""
         return [a["label"] for a in self.meta["algorithms"]]
+
+    @property
+    def not_run(self) -> dict[str, dict[str, str]]:
+        """``{algorithm: {problem: why}}`` of the algorithms that do not run some problems, their optimizer not
+        supporting them (:meth:`harness.run.experiment.Experiment.not_run`): not run there, not failed."""
+        return {a["label"]: a["not run"] for a in self.meta["algorithms"] if a.get("not run")}
+
+    def not_run_lines(self) -> list[str]:
+        """One line per algorithm of :attr:`not_run`: which problems it does not run and why."""
+        dims = {label: p["dim"] for label, p in self.problems.items()}
+        return [not_run_line(alg, problems, dims) for alg, problems in self.not_run.items()]
 
     @property
     def readings(self) -> dict[str, str]:
@@ -144,7 +155,7 @@ def collect(exp: Experiment, store, *, traces: bool = False) -> pd.DataFrame:
     """One row per planned run of ``exp`` that is in the store, labelled as in the experiment."""
     index = []
     for alg in exp.algorithms:
-        for prob in exp.problems:
+        for prob in exp.problems_for(alg):
             for seed in exp.seeds_for(alg):
                 index.append((run_key(run_spec(alg, prob, exp, seed)), alg.label, prob.label))
     labels = pd.DataFrame(index, columns=["key", "algorithm", "function"])
@@ -247,6 +258,7 @@ def _algorithm_meta(spec, exp) -> dict:
     opt = spec.build()
     own = {} if spec.seeds is None else {"seeds": list(exp.seeds_for(spec))}  # fewer seeds than the experiment
     own.update({} if spec.paper is None else {"paper": spec.paper})  # the published column it is a reading of
+    own.update({"not run": exp.not_run(spec)} if exp.not_run(spec) else {})  # problems it does not support: why
     return {"label": spec.label, "name": spec.name, "implementation": type(opt).implementation,
             "version": type(opt).version, "params": opt.params(), **own}
 

@@ -71,7 +71,7 @@ def guests(dataset: canonical.Dataset, folder: Path, store) -> tuple[list[Guest]
             partial.append(f"{implementation}: its stored parameters no longer build it ({exc})")
             continue
         mine = dataclasses.replace(exp, algorithms=(spec,), missing=())
-        keys = [experiments.run_key(experiments.run_spec(spec, p, mine, s)) for p in exp.problems for s in exp.seeds]
+        keys = [experiments.run_key(experiments.run_spec(spec, p, mine, s)) for p in mine.problems_for(spec) for s in exp.seeds]
         done = len(store.done(keys))
         if done == 0:
             continue

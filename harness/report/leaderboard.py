@@ -97,19 +97,31 @@ def benchmark_board(dataset: canonical.Dataset) -> Board:
     mean best value per problem (:func:`harness.report.tables.mean_table`)."""
     problems = dataset.problems
     description = dataset.meta["experiment"]["description"]
+    off = not_run(dataset)
     if anytime.is_suite(dataset):
         areas = anytime.areas(dataset)
         every = len(set().union(*anytime.instances(dataset).values()))
-        off = {alg: f"{len(seeds)} of {every} instances ({tables.seed_range(seeds)})"
-               for alg, seeds in anytime.fewer_instances(dataset).items()}
+        fewer = {alg: f"{len(seeds)} of {every} instances ({tables.seed_range(seeds)})"
+                 for alg, seeds in anytime.fewer_instances(dataset).items()}
+        off = {alg: " and ".join(why[alg] for why in (fewer, off) if alg in why) for alg in {**fewer, **off}}
         groups = _groups(areas.index, lambda label: group_of(problems[label]))
         return make(dataset.name, description, "benchmark", AREA, areas, groups, higher_is_better=True, off=off,
                     column="mean ECDF area")
     summary = tables.summarise(dataset.runs)
     present = set(summary.index.get_level_values("algorithm")[summary["runs"] > 0])
-    means = tables.mean_table(summary, dataset.functions, [a for a in dataset.algorithms if a in present])
+    means = tables.mean_table(summary, dataset.functions, [a for a in dataset.algorithms if a in present and a not in off])
     groups = _groups(means.index, lambda label: group_of(problems[label]))
-    return make(dataset.name, description, "benchmark", "mean best value per problem", means, groups)
+    return make(dataset.name, description, "benchmark", "mean best value per problem", means, groups, off=off)
+
+
+def not_run(dataset: canonical.Dataset) -> dict[str, str]:
+    """``{algorithm: why it is off the board}`` of those that do not run some problems (``Dataset.not_run``):
+    the board ranks the blocks every ranked algorithm ran, so one of them would take the others' blocks
+    away; kept off, as an algorithm with fewer instances is on a suite."""
+    lines = dict(zip(dataset.not_run, dataset.not_run_lines()))
+    return {alg: f"{len(dataset.functions) - len(problems)} of {len(dataset.functions)} problems "
+                 f"({lines[alg].removeprefix(f'{alg} ')})"
+            for alg, problems in dataset.not_run.items()}
 
 
 def read(folder: Path) -> Board:
@@ -221,7 +233,7 @@ def document(boards: list[Board], command: str = "beetlebench leaderboard", unra
         text += (f"Friedman χ² = {f.statistic:.1f}, p = {f.pvalue:.1e}; CD = {f.critical_difference:.2f}. "
                  if f else "Too few algorithms or problems for the Friedman test; mean values shown. ")
         if b.off:
-            text += ("Not ranked (fewer instances than the others): "
+            text += ("Not ranked (fewer instances or problems than the others): "
                      + "; ".join(f"{alg} on {why}" for alg, why in b.off.items()) + ". ")
         blocks += [Text(text + f"Report: [{b.name}/index.md]({b.name}/index.md)."), Table(ranking(b))]
         if len(b.groups) > 1 or ALL not in b.groups:

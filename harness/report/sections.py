@@ -62,6 +62,8 @@ def _setup(ds: Dataset) -> str:
     fewer = [f"{a['label']} on {len(a['seeds'])} seeds ({tables.seed_range(a['seeds'])})"
              for a in ds.meta["algorithms"] if "seeds" in a]
     fewer = f" Fewer seeds (each run costs more): {'; '.join(fewer)}." if fewer else ""
+    fewer += "".join(f" Not run (the optimizer does not support it; not planned, not failed): {line}."
+                     for line in ds.not_run_lines())
     return (f"Seeds: {len(e['seeds'])} ({tables.seed_range(e['seeds'])}); population {e['pop_size']}; {budget}.{fewer} "
             f"{ok:,} runs finished, {len(ds.runs) - ok:,} failed. Statistics are over the seeds, of the best value "
             f"each run found.")
@@ -246,15 +248,19 @@ def _rankings(a: Analysis) -> list:
                 f"below the final precision {anytime.FINAL} it orders runs by noise (here they tie). "
                 f"{len(board.values)} problems.")
         if board.off:
-            text += (" Not ranked, because they ran fewer instances than the others (on BBOB an instance is another "
-                     "problem: another optimum, rotation and f_opt, so a mean over fewer instances is over other "
-                     "problems; their runs are in the ECDFs and the per-function statistics): "
+            text += (" Not ranked, because they ran fewer instances or problems than the others (on BBOB an instance "
+                     "is another problem: another optimum, rotation and f_opt, so a mean over fewer instances is over "
+                     "other problems; their runs are in the ECDFs and the per-function statistics): "
                      + "; ".join(f"{alg} on {why}" for alg, why in board.off.items()) + ".")
         if dropped:
             text += f" Left out (a ranked algorithm lacks an instance there): {', '.join(dropped)}."
     else:
         text = (f"Each function ranks the algorithms by their mean best value (1 = best, ties share the average rank); "
                 f"{len(board.values)} functions.")
+        if board.off:
+            text += (" Not ranked, because they do not run every function (the ranking is over the functions every "
+                     "ranked algorithm ran; their runs are in the per-function statistics): "
+                     + "; ".join(f"{alg} on {why}" for alg, why in board.off.items()) + ".")
         if dropped:
             text += f" Left out (not every algorithm has runs): {', '.join(dropped)}."
     blocks.append(Text(text))

@@ -18,7 +18,7 @@ from importlib import metadata
 
 from harness.run import executors, numerics
 from harness.run.progress import progress_bar
-from harness.run.experiment import AlgorithmSpec, Experiment, ProblemSpec, run_key, run_spec
+from harness.run.experiment import AlgorithmSpec, Experiment, ProblemSpec, not_run_line, run_key, run_spec
 from harness.run.loop import minimize
 
 
@@ -48,6 +48,7 @@ class Summary:
     wall_s: float = 0.0
     missing: tuple[str, ...] = ()
     errors: list[str] = dataclasses.field(default_factory=list)
+    not_run: tuple[str, ...] = ()  # one line per algorithm that does not run some problems (not planned, not failed)
 
     def count(self, records: list[dict]) -> None:
         """Tally a committed batch; keep the last line of the first failure's error."""
@@ -69,11 +70,13 @@ class Summary:
 
 
 def plan(exp: Experiment, done: set[str] | None = None, batch_size: int = 100) -> tuple[list[Task], int]:
-    """Tasks for the runs of ``exp`` whose keys are not in ``done``, and how many were skipped."""
+    """Tasks for the runs of ``exp`` whose keys are not in ``done``, and how many were skipped. A pair of
+    an algorithm and a problem its optimizer does not support is not a run of ``exp``
+    (:meth:`~harness.run.experiment.Experiment.problems_for`): never planned, never failed."""
     tasks, skipped = [], 0
     done = done or set()
     for alg in exp.algorithms:
-        for prob in exp.problems:
+        for prob in exp.problems_for(alg):
             problem = prob.build()
             max_evals, stop_at = exp.max_evals_for(problem.dim), exp.stop_at(problem)
             todo = []
@@ -91,6 +94,12 @@ def plan(exp: Experiment, done: set[str] | None = None, batch_size: int = 100) -
     return tasks, skipped
 
 
+def not_run_lines(exp: Experiment) -> tuple[str, ...]:
+    """One line per algorithm of ``exp`` that does not run some of its problems, saying which and why."""
+    dims = {p.label: p.build().dim for p in exp.problems}
+    return tuple(not_run_line(a.label, exp.not_run(a), dims) for a in exp.algorithms if exp.not_run(a))
+
+
 def require_libraries(specs) -> None:
     """The libraries of every algorithm in ``specs`` (specs with ``label`` and ``build()``: those of the
     tasks about to run) are importable, or one :class:`~optimizers.adapters.MissingLibraryError` line
@@ -100,8 +109,9 @@ def require_libraries(specs) -> None:
 
 
 def all_keys(exp: Experiment) -> list[str]:
-    """Every run key of ``exp`` (registered algorithms only)."""
-    return [run_key(run_spec(a, p, exp, s)) for a in exp.algorithms for p in exp.problems for s in exp.seeds_for(a)]
+    """Every run key of ``exp`` (registered algorithms, on the problems each runs)."""
+    return [run_key(run_spec(a, p, exp, s)) for a in exp.algorithms for p in exp.problems_for(a)
+            for s in exp.seeds_for(a)]
 
 
 @functools.lru_cache(maxsize=4)
@@ -158,7 +168,8 @@ def run(exp: Experiment, store, *, executor=None, workers: int | None = None, ba
     keys = all_keys(exp)
     tasks, skipped = plan(exp, store.done(keys), batch_size)
     require_libraries(t.algorithm for t in tasks)  # only what is left to run needs its library
-    summary = Summary(planned=len(keys), skipped=skipped, missing=tuple(a.label for a in exp.missing))
+    summary = Summary(planned=len(keys), skipped=skipped, missing=tuple(a.label for a in exp.missing),
+                      not_run=not_run_lines(exp))
     return drive(tasks, execute, failed_records, store, summary, name=exp.name, executor=executor, workers=workers,
                  progress=progress, start=start)
 

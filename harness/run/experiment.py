@@ -28,12 +28,17 @@ of the suite (``problems.suite("bbob")``: bbob_f001 ... bbob_f024) at dim 5, the
 fixed-target views instead of the default half-decade ladder (:data:`harness.report.fixed_target.LADDERS`).
 
 An algorithm that is not registered is kept as *missing*: it is reported, never
-silently dropped, and the rest of the experiment still runs.
+silently dropped, and the rest of the experiment still runs. An algorithm whose optimizer does not
+support a problem (:meth:`optimizers.base.Optimizer.unsupported_reason`: SHGO's simplicial sampling
+above D = 10) does not run it: the pair is left out of the plan, the keys and the data
+(:meth:`Experiment.problems_for`), and the summary and report say so, one line per algorithm
+(:func:`not_run_line`), as for an algorithm restricted to some seeds.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import tomllib
@@ -127,6 +132,30 @@ class Experiment:
         own = set(algorithm.seeds)
         return tuple(s for s in self.seeds if s in own)
 
+    def problems_for(self, algorithm: AlgorithmSpec) -> tuple[ProblemSpec, ...]:
+        """The problems ``algorithm`` runs: the experiment's, without those its optimizer does not support."""
+        return tuple(p for p in self.problems if (algorithm.label, p.label) not in self._unsupported)
+
+    def not_run(self, algorithm: AlgorithmSpec) -> dict[str, str]:
+        """``{problem label: why}`` of the problems ``algorithm`` does not run (its optimizer's
+        :meth:`~optimizers.base.Optimizer.unsupported_reason`), in the experiment's order; empty for most."""
+        return {p.label: self._unsupported[algorithm.label, p.label] for p in self.problems
+                if (algorithm.label, p.label) in self._unsupported}
+
+    @functools.cached_property
+    def _unsupported(self) -> dict[tuple[str, str], str]:
+        """``{(algorithm label, problem label): reason}`` of every pair an optimizer does not support
+        (each optimizer and problem built once; computed on first use, kept with the experiment)."""
+        built = [(p.label, p.build()) for p in self.problems]
+        out = {}
+        for alg in self.algorithms:
+            opt = alg.build()
+            for label, problem in built:
+                reason = opt.unsupported_reason(problem)
+                if reason is not None:
+                    out[alg.label, label] = reason
+        return out
+
     def stop_at(self, problem) -> float | None:
         """Where a run on ``problem`` stops, when the experiment asks runs to stop at the final target."""
         return problem.optimum + FINAL_TARGET if self.stop_at_target else None
@@ -135,6 +164,27 @@ class Experiment:
         """The evaluation budget of a run at dimension ``dim``: ``evals_per_dim * dim`` when the budget is
         given per dimension, else ``max_evals``."""
         return self.max_evals if self.evals_per_dim is None else self.evals_per_dim * dim
+
+
+def not_run_line(label: str, not_run: dict[str, str], dims: dict[str, int]) -> str:
+    """One line saying which problems algorithm ``label`` does not run and why: ``"SHGO does not run every
+    problem at D = 20 (24): its simplicial sampling ..."``. ``not_run``: problem label -> reason, as
+    :meth:`Experiment.not_run`; ``dims``: every problem's label -> its dimension, to say "every problem at
+    D = 20" where that is so (naming them when they are at most 8). Problems of one reason go together."""
+    by_reason: dict[str, list[str]] = {}
+    for problem, reason in not_run.items():
+        by_reason.setdefault(reason, []).append(problem)
+    parts = []
+    for reason, labels in by_reason.items():
+        whole, listed = [], []
+        for dim in dict.fromkeys(dims[p] for p in labels):
+            at = [p for p in labels if dims[p] == dim]
+            if len(at) > 1 and len(at) == sum(d == dim for d in dims.values()):
+                whole.append(f"every problem at D = {dim} ({', '.join(at) if len(at) <= 8 else len(at)})")
+            else:
+                listed.extend(at)
+        parts.append(f"{', '.join(listed + whole)}: {reason}")
+    return f"{label} does not run {'; '.join(parts)}"
 
 
 def builtin_names(kind: str = "benchmark") -> list[str]:

@@ -77,8 +77,10 @@ class ExactController(Optimizer):
 
     kind = "exact"
 
-    def supports(self, problem) -> bool:
-        return offers_optimal_control(problem)
+    def unsupported_reason(self, problem) -> str | None:
+        if offers_optimal_control(problem):
+            return None
+        return "the problem does not offer the optimal-control protocol (optimizers.exact.protocol.MEMBERS)"
 
     def evaluations(self, pop_size: int) -> tuple[int, int]:
         return 1, 0
