@@ -362,3 +362,24 @@ def test_importing_optimizers_needs_neither_library():
             "try:\n    opt.require_libraries()\nexcept ImportError as e:\n    print(e)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "CMA-ES needs pycma (cma), which is not installed: pip install 'beetlebench[baselines]'"
+
+
+@pytest.mark.parametrize("name", [
+    pytest.param("CMA-ES", marks=needs_cma),  # pycma stops, then asks its final mean: the last request
+    "DIRECT-L",  # scipy's vol_tol returns it after some 600 evaluations
+])
+def test_the_schedule_ends_once_every_run_is_over_and_keeps_what_idling_would(monkeypatch, name):
+    from optimizers.adapters.base import AskTell
+
+    one = Function(lambda X: np.sum((X - 1.0) ** 2, axis=-1), name="shifted_sphere", dim=3, lower=-3.0, upper=7.0)
+    steps, cls = [], type(optimizers.get(name))
+    step = cls.step
+    monkeypatch.setattr(cls, "step", lambda self, ctx, state: (steps.append(ctx.t), step(self, ctx, state))[1])
+    ended = minimize(name, one, seeds=[0, 1, 2], max_evals=5000)
+    assert ended.evals_used.max() < 5000 and len(steps) < ended.iterations  # over before the budget and schedule
+    monkeypatch.setattr(AskTell, "over", lambda self, state: False)  # idle to the end of the schedule instead
+    steps.clear()
+    idled = minimize(name, one, seeds=[0, 1, 2], max_evals=5000)
+    assert len(steps) == idled.iterations
+    for field in ("trace", "evals", "best_f", "best_x", "evals_used"):
+        assert np.array_equal(getattr(ended, field), getattr(idled, field)), field

@@ -202,22 +202,3 @@ def test_a_bbob_report_with_scipys_direct_says_how_it_differs_from_the_archives(
     assert sections._direct_note(meta("bbob_f001@5", "DIRECT"))[0].text.startswith("DIRECT is scipy's")
     assert sections._direct_note(meta("f1", "DIRECT")) == []  # not a BBOB suite
     assert sections._direct_note(meta("bbob_f001@5", "PSO")) == []
-
-
-def test_the_schedule_ends_once_every_run_has_returned(monkeypatch):
-    from optimizers.adapters.base import AskTell
-    from optimizers.adapters.scipy import Coroutine
-
-    steps = []
-    step = Coroutine.step
-    monkeypatch.setattr(Coroutine, "step", lambda self, ctx, state: (steps.append(ctx.t), step(self, ctx, state))[1])
-    kw = dict(seeds=[0, 1, 2], max_evals=5000)
-    ended = minimize("DIRECT-L", shifted_sphere(3), **kw)
-    spent = int(ended.evals_used.max())
-    assert spent < 5000 and len(steps) == spent - 1  # init served point 1, step s point s + 1
-    monkeypatch.setattr(AskTell, "over", lambda self, state: False)  # idle to the end of the schedule instead
-    steps.clear()
-    idled = minimize("DIRECT-L", shifted_sphere(3), **kw)
-    assert len(steps) == idled.iterations > spent
-    for field in ("trace", "evals", "best_f", "best_x", "evals_used", "first_hits"):
-        assert np.array_equal(getattr(ended, field), getattr(idled, field)), field

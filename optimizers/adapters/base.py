@@ -179,7 +179,9 @@ class AskTell(Optimizer):
         return state
 
     def over(self, state: AskTellState) -> bool:
-        return bool(state.finished.all())
+        """Every instance has finished and nothing it asked for is pending (pycma's final mean is asked
+        by an instance that has just finished: it is evaluated first)."""
+        return bool(state.finished.all()) and all(a is None for a in state.asked)
 
     def _generation(self, ctx, state: AskTellState) -> None:
         """Evaluate every run's request in one call, then tell each run and ask it again."""
