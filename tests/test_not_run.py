@@ -118,10 +118,10 @@ def test_the_summary_says_which_problems_an_algorithm_does_not_run_and_none_fail
     bbob, classical = summaries
     assert bbob.failed == 0 and bbob.ok == bbob.planned == 14 * 3
     assert classical.failed == 0 and classical.ok == classical.planned == 2 * 3 * 3 + 1 + 3
-    assert bbob.not_run == ("SHGO does not run every problem at D = 20 (bbob_f001@20, bbob_f008@20): its simplicial sampling starts from the "
+    assert bbob.not_run == ("SHGO does not run the problems at D = 20 (bbob_f001@20, bbob_f008@20): its simplicial sampling starts from the "
                             "2**D + 1 = 1,048,577 vertices of the hypercube at D = 20; SHGO runs at D <= 10 (or "
                             "sampling_method = 'sobol')",)
-    assert classical.not_run[0].startswith("SHGO does not run every problem at D = 30 (f1, f7): its simplicial sampling "
+    assert classical.not_run[0].startswith("SHGO does not run the problems at D = 30 (f1, f7): its simplicial sampling "
                                            "starts from the "
                                            "2**D + 1 = 1,073,741,825 vertices")
 
@@ -150,8 +150,8 @@ def test_the_data_and_the_report_say_it_and_the_boards_rank_every_block(stored):
         text = "\n".join(getattr(b, "text", "") for b in doc.blocks)
         assert f"Not run (the optimizer does not support it; not planned, not failed): {ds.not_run_lines()[0]}" in text
         assert "SHGO on " in text  # named where the ranking leaves it out
-    assert board.off["SHGO"].startswith("1 of 3 problems (does not run every problem at D = 30 (f1, f7): its")
-    assert leaderboard.not_run(bbob)["SHGO"].startswith("2 of 4 problems (does not run every problem at D = 20 (bbob_f001@20, ")
+    assert board.off["SHGO"].startswith("1 of 3 problems (does not run the problems at D = 30 (f1, f7): its")
+    assert leaderboard.not_run(bbob)["SHGO"].startswith("2 of 4 problems (does not run the problems at D = 20 (bbob_f001@20, ")
 
 
 def test_the_ecdfs_per_dimension_lack_it_where_it_does_not_run(stored):
@@ -192,10 +192,10 @@ def test_assess_places_a_candidate_that_does_not_run_some_problems_off_the_board
     with Store(root / "assess.sqlite") as store:
         (summary,) = assess.run(setups, store, workers=1, progress=False)
         (assessed,) = assess.assess(setups, store, root / "assess.sqlite", "SHGO-n50")
-    assert summary.failed == 0 and summary.ok == 2 * 3 and summary.not_run[0].startswith("SHGO-n50 does not run every")
+    assert summary.failed == 0 and summary.ok == 2 * 3 and summary.not_run[0].startswith("SHGO-n50 does not run the problems at")
     board = assessed.board
     assert {"SHGO", "SHGO-n50"} <= set(board.off) and list(board.values.index) == bbob.functions
     page = assess.document([assessed], "SHGO-n50", candidate, "beetlebench assess SHGO", [summary])
     text = "\n".join(str(getattr(b, "text", "")) for b in page.blocks) + "\n".join(
         getattr(b, "frame", pd.DataFrame()).to_string() for b in page.blocks)
-    assert "off the ranking: 2 of 4 problems (does not run every problem at D = 20" in text
+    assert "off the ranking: 2 of 4 problems (does not run the problems at D = 20" in text

@@ -59,7 +59,7 @@ def _setup(ds: Dataset) -> str:
     budget = "; ".join(f"{k.replace('_', ' ')} {v:,}" for k, v in (("iterations", e["iterations"]), ("max_evals", e["max_evals"]),
                                                                     ("evaluations per dimension", e.get("evals_per_dim"))) if v)
     ok = len(ds.ok())
-    fewer = [f"{a['label']} on {len(a['seeds'])} seeds ({tables.seed_range(a['seeds'])})"
+    fewer = [f"{a['label']} on {len(a['seeds'])} seed{'s' if len(a['seeds']) != 1 else ''} ({tables.seed_range(a['seeds'])})"
              for a in ds.meta["algorithms"] if "seeds" in a]
     fewer = f" Fewer seeds (each run costs more): {'; '.join(fewer)}." if fewer else ""
     fewer += "".join(f" Not run (the optimizer does not support it; not planned, not failed): {line}."

@@ -167,10 +167,11 @@ class Experiment:
 
 
 def not_run_line(label: str, not_run: dict[str, str], dims: dict[str, int]) -> str:
-    """One line saying which problems algorithm ``label`` does not run and why: ``"SHGO does not run every
-    problem at D = 20 (24): its simplicial sampling ..."``. ``not_run``: problem label -> reason, as
-    :meth:`Experiment.not_run`; ``dims``: every problem's label -> its dimension, to say "every problem at
-    D = 20" where that is so (naming them when they are at most 8). Problems of one reason go together."""
+    """One line saying which problems algorithm ``label`` does not run and why: ``"SHGO does not run the
+    problems at D = 20 (all 24): its simplicial sampling ..."``. ``not_run``: problem label -> reason, as
+    :meth:`Experiment.not_run`; ``dims``: every problem's label -> its dimension, to say "the problems at
+    D = 20" where it runs none there (naming them when they are at most 8). Problems of one reason go
+    together."""
     by_reason: dict[str, list[str]] = {}
     for problem, reason in not_run.items():
         by_reason.setdefault(reason, []).append(problem)
@@ -180,7 +181,7 @@ def not_run_line(label: str, not_run: dict[str, str], dims: dict[str, int]) -> s
         for dim in dict.fromkeys(dims[p] for p in labels):
             at = [p for p in labels if dims[p] == dim]
             if len(at) > 1 and len(at) == sum(d == dim for d in dims.values()):
-                whole.append(f"every problem at D = {dim} ({', '.join(at) if len(at) <= 8 else len(at)})")
+                whole.append(f"the problems at D = {dim} ({', '.join(at) if len(at) <= 8 else f'all {len(at)}'})")
             else:
                 listed.extend(at)
         parts.append(f"{', '.join(listed + whole)}: {reason}")
