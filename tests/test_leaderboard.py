@@ -76,6 +76,17 @@ def test_with_fewer_than_three_algorithms_there_is_no_friedman_test_and_the_mean
     assert list(ranking(board)["mean value"]) == ["1.5", "3.5"]
 
 
+def test_a_board_that_ranks_an_earlier_ones_numbers_is_named_once_not_repeated():
+    values = pd.DataFrame({"A": [1.0, 0.1, 5.0], "B": [2.0, 0.9, 4.0], "C": [3.0, 0.5, 6.0]}, index=["p1", "p2", "p3"])
+    first, twin = (leaderboard.make(n, "a table", "trajectory", "values", values.copy(), {ALL: list(values.index)})
+                   for n in ("first", "twin"))
+    other = leaderboard.make("other", "a table", "trajectory", "values", values + 1e-12, {ALL: list(values.index)})
+    assert leaderboard.repeats([first, twin, other]) == {"twin": "first"}  # a last bit apart is another board
+    page = render.markdown(leaderboard.document([first, twin, other]))
+    assert page.count("## twin") == 0 and page.count("## first") == page.count("## other") == 1
+    assert "Not repeated: [twin](twin/index.md) ranks the numbers of first (the same runs" in page
+
+
 @pytest.mark.slow
 def test_the_committed_leaderboard_is_rebuilt_from_the_committed_canonical_data():
     boards = leaderboard.build(ROOT / "results", trajectory_report.READERS)
@@ -83,6 +94,7 @@ def test_the_committed_leaderboard_is_rebuilt_from_the_committed_canonical_data(
     unranked = leaderboard.unranked(ROOT / "results")
     assert unranked == ["structural-bias"]  # final positions on noise: named on the page, not ranked
     assert [b.name for b in boards] == [n for n in names if n not in unranked]
+    assert leaderboard.repeats(boards) == {"paper-trajectory-fullgap": "paper-trajectory"}  # the same closed loops
     page = leaderboard.document(boards, unranked=unranked)
     assert render.markdown(page) == (ROOT / "reports" / "index.md").read_text()
 

@@ -204,11 +204,27 @@ def _summary(boards: list[Board]) -> pd.DataFrame:
     return pd.DataFrame(rows).set_index("experiment")
 
 
+def repeats(boards: list[Board]) -> dict[str, str]:
+    """The boards that rank exactly an earlier board's numbers (the same algorithms, blocks and values: the
+    same runs, as ``paper-trajectory-fullgap``'s closed loops are ``paper-trajectory``'s), by name -> the
+    earlier board's name."""
+    out: dict[str, str] = {}
+    for i, b in enumerate(boards):
+        for a in boards[:i]:
+            if a.name not in out and a.kind == b.kind and a.values.equals(b.values):
+                out[b.name] = a.name
+                break
+    return out
+
+
 def document(boards: list[Board], command: str = "beetlebench leaderboard", unranked=(), notes=(),
              beside=()) -> Report:
-    """The page: a summary line per experiment, then each experiment's ranking and best per group; the
-    experiments not ranked (:func:`unranked`) named, ``notes`` (where guests from a store joined) and
-    ``beside`` (COCO's published data sets beside the BBOB boards: :func:`archive_lines`)."""
+    """The page: a summary line per experiment, then each experiment's ranking and best per group; a board
+    that repeats an earlier one's numbers (:func:`repeats`) named once instead, the experiments not
+    ranked (:func:`unranked`) named, ``notes`` (where guests from a store joined) and ``beside``
+    (COCO's published data sets beside the BBOB boards: :func:`archive_lines`)."""
+    same = repeats(boards)
+    boards = [b for b in boards if b.name not in same]
     blocks = [
         Text("Every committed experiment (its canonical data in `results/`), ranked as its own report ranks it: "
              "Friedman mean ranks over the experiment's problems (1 = best; ties averaged) with Nemenyi's critical "
@@ -238,6 +254,10 @@ def document(boards: list[Board], command: str = "beetlebench leaderboard", unra
         blocks += [Text(text + f"Report: [{b.name}/index.md]({b.name}/index.md)."), Table(ranking(b))]
         if len(b.groups) > 1 or ALL not in b.groups:
             blocks.append(Table(best_per_group(b)))
+    if same:
+        blocks.append(Text("Not repeated: " + "; ".join(f"[{n}]({n}/index.md) ranks the numbers of {first} (the same "
+                                                        f"runs; its report has what differs)" for n, first in same.items())
+                           + "."))
     if unranked:
         blocks.append(Text(f"Not ranked: {', '.join(f'[{n}]({n}/index.md)' for n in unranked)} (final positions on "
                            "a noise objective, for the structural-bias test of its report; their values rank nothing)."))
