@@ -160,9 +160,9 @@ def test_shgo_does_not_support_a_dimension_its_simplicial_start_cannot_take():
     assert shgo.supports(problems.get("f1", dim=SHGO_MAX_DIM))
     reason = shgo.unsupported_reason(problems.get("f1", dim=SHGO_MAX_DIM + 1))
     assert re.search(r"2\*\*D \+ 1 = 2,049 vertices .* D = 11", reason)
-    with pytest.raises(ValueError, match="optimizer 'SHGO' does not support problem 'f1'") as info:
+    with pytest.raises(ValueError, match="optimizer 'SHGO' does not support problem 'f1': its simplicial") as info:
         minimize("SHGO", "f1", seeds=[0], max_evals=100, dim=SHGO_MAX_DIM + 1)
-    assert "\n" not in str(info.value)
+    assert "\n" not in str(info.value) and str(info.value).endswith(reason)
 
 
 def test_the_yardsticks_are_registered_with_scipy():

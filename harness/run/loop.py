@@ -184,8 +184,9 @@ def minimize(
     opt.require_libraries()
     prob = prob.for_runs(seeds)
     T = schedule(opt, pop_size, iterations, max_evals)
-    if not opt.supports(prob):
-        raise ValueError(f"optimizer {name!r} does not support problem {prob.name!r}")
+    reason = opt.unsupported_reason(prob)
+    if reason is not None:
+        raise ValueError(f"optimizer {name!r} does not support problem {prob.name!r}: {reason}")
 
     hit_targets = targets.recorded(prob.optimum)
     ctx = Context(prob, seeds, pop_size, T, max_evals, check_bounds=not type(opt).in_bounds, initial=initial,
