@@ -202,3 +202,18 @@ def test_a_bbob_report_with_scipys_direct_says_how_it_differs_from_the_archives(
     assert sections._direct_note(meta("bbob_f001@5", "DIRECT"))[0].text.startswith("DIRECT is scipy's")
     assert sections._direct_note(meta("f1", "DIRECT")) == []  # not a BBOB suite
     assert sections._direct_note(meta("bbob_f001@5", "PSO")) == []
+
+
+def test_a_classical_report_says_where_directs_first_point_is_the_optimum():
+    from types import SimpleNamespace
+
+    from harness.report import sections
+
+    def meta(*algorithms):  # f1 and f6 have their minimiser at the centre of the box, f5 and f9 not
+        return SimpleNamespace(meta={"problems": [{"name": f, "label": f, "dim": d} for f, d in
+                                                  (("f1", 30), ("f5", 30), ("f6", 30), ("f9", 4))],
+                                     "algorithms": [{"label": a, "implementation": a.split("-")[0]} for a in algorithms]})
+
+    (note,) = sections._direct_centre(meta("PSO", "DIRECT", "DIRECT-L"))
+    assert note.text.startswith("DIRECT and DIRECT-L evaluate the centre of the box first") and "on f1, f6 the" in note.text
+    assert sections._direct_centre(meta("PSO")) == []

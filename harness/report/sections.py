@@ -14,8 +14,10 @@ import platform
 import tomllib
 from importlib import metadata, resources
 
+import numpy as np
 import pandas as pd
 
+import problems
 from harness.report import agreement, anytime, archive, figures, fixed_target, stats, tables
 from harness.report.analysis import Analysis
 from harness.report.canonical import Dataset
@@ -40,6 +42,7 @@ def document(analysis: Analysis, *, against: Analysis | None = None, command: st
         blocks += _early_ends(analysis)
         blocks += _results(analysis)
     else:
+        blocks += _direct_centre(ds)
         blocks += _results(analysis) + _agreement(analysis) + _significance(analysis) + _rankings(analysis)
         blocks += _early_ends(analysis) + _convergence(analysis) + _fixed_target(analysis)
     if against is not None:
@@ -106,6 +109,32 @@ def _direct_note(ds: Dataset) -> list:
     if not labels or not all(p["name"].startswith("bbob_") for p in ds.meta["problems"]):
         return []
     return [Text(DIRECT_NOTE.format(who=" and ".join(labels) + (" are" if len(labels) > 1 else " is")))]
+
+
+def _direct_centre(ds: Dataset) -> list:
+    """For scipy's DIRECT on problems whose minimiser is the centre of the box: the note that its first
+    evaluation, the centre (the first rectangle's), is their optimum."""
+    labels = [a["label"] for a in ds.meta["algorithms"] if a["implementation"] == "DIRECT"]
+    at = [p["label"] for p in ds.meta["problems"] if labels and _minimiser_at_centre(p)]
+    if not at:
+        return []
+    who = " and ".join(labels)
+    plural = len(labels) > 1
+    return [Text(f"{who} evaluate{'' if plural else 's'} the centre of the box first (the centre of DIRECT's first "
+                 f"rectangle), and on {', '.join(at)} the centre is the minimiser: {'their' if plural else 'its'} "
+                 f"first evaluation is the optimum. {'Their' if plural else 'Its'} ranks there, and the mean ranks "
+                 f"they enter, say nothing of {'their' if plural else 'its'} search; read "
+                 f"{'them' if plural else 'it'} on the other problems.")]
+
+
+def _minimiser_at_centre(problem: dict) -> bool:
+    """Whether the minimiser of a problem of a dataset's meta is the centre of its box (False when unknown)."""
+    try:
+        built = problems.get(problem["name"], dim=int(problem["dim"]))
+    except (LookupError, ValueError):
+        return False
+    lower, upper = (np.broadcast_to(problem.get(k, getattr(built, k)), built.dim) for k in ("lower", "upper"))
+    return built.minimiser is not None and bool(np.array_equal(built.minimiser, 0.5 * (lower + upper)))
 
 
 def _of_the_paper(ds: Dataset) -> bool:
