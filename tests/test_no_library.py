@@ -87,8 +87,8 @@ def test_committed_experiments_load_and_are_analysed_without_the_libraries(bare_
     assert lines[0] == "no cma distribution"
     assert lines[1] == "cma (not installed) | nevergrad (not installed)"  # what `beetlebench list` shows
     # every algorithm is registered (none missing); bbob-quick: 20 on all 720 runs, DIRECT on 240, DE and
-    # scipy-DE on 96, NGOpt and dual-annealing on 48
-    assert lines[2] == f"bbob-quick ['CMA-ES', 'DE', 'IPOP-CMA-ES', 'NGOpt'] 0 {20 * 720 + 240 + 2 * 96 + 2 * 48}"
+    # scipy-DE on 96, NGOpt and dual-annealing on 48, SHGO on 24 (instance 1, D = 5 only)
+    assert lines[2] == f"bbob-quick ['CMA-ES', 'DE', 'IPOP-CMA-ES', 'NGOpt'] 0 {20 * 720 + 240 + 2 * 96 + 2 * 48 + 24}"
     assert lines[3].startswith("baselines ['CMA-ES', 'DE', 'IPOP-CMA-ES'] 0 ")
     assert lines[4] == "True True 15 15 True"
 
