@@ -115,7 +115,7 @@ def _direct_centre(ds: Dataset) -> list:
     """For scipy's DIRECT on problems whose minimiser is the centre of the box: the note that its first
     evaluation, the centre (the first rectangle's), is their optimum."""
     labels = [a["label"] for a in ds.meta["algorithms"] if a["implementation"] == "DIRECT"]
-    at = [p["label"] for p in ds.meta["problems"] if labels and _minimiser_at_centre(p)]
+    at = [p["label"] for p in ds.meta["problems"] if _minimiser_at_centre(p)] if labels else []
     if not at:
         return []
     who = " and ".join(labels)

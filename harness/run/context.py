@@ -207,10 +207,8 @@ class Context:
         (or not finite) +inf. ``clean``: F is that already (its active values finite, the others +inf),
         unless ``stop_at`` cuts."""
         if self.stop_at is not None:
-            active, cut = self._to_target(points, F, active), True
-        else:
-            cut = False
-        if cut or not clean:
+            active, clean = self._to_target(points, F, active), False
+        if not clean:
             finite = np.isfinite(F)
             bad = active & ~finite
             if bad.any():

@@ -18,7 +18,7 @@ from importlib import metadata
 
 from harness.run import executors, numerics
 from harness.run.progress import progress_bar
-from harness.run.experiment import AlgorithmSpec, Experiment, ProblemSpec, not_run_line, run_key, run_spec
+from harness.run.experiment import AlgorithmSpec, Experiment, ProblemSpec, run_key, run_spec
 from harness.run.loop import minimize
 
 
@@ -94,12 +94,6 @@ def plan(exp: Experiment, done: set[str] | None = None, batch_size: int = 100) -
     return tasks, skipped
 
 
-def not_run_lines(exp: Experiment) -> tuple[str, ...]:
-    """One line per algorithm of ``exp`` that does not run some of its problems, saying which and why."""
-    dims = {p.label: p.build().dim for p in exp.problems}
-    return tuple(not_run_line(a.label, exp.not_run(a), dims) for a in exp.algorithms if exp.not_run(a))
-
-
 def require_libraries(specs) -> None:
     """The libraries of every algorithm in ``specs`` (specs with ``label`` and ``build()``: those of the
     tasks about to run) are importable, or one :class:`~optimizers.adapters.MissingLibraryError` line
@@ -169,7 +163,7 @@ def run(exp: Experiment, store, *, executor=None, workers: int | None = None, ba
     tasks, skipped = plan(exp, store.done(keys), batch_size)
     require_libraries(t.algorithm for t in tasks)  # only what is left to run needs its library
     summary = Summary(planned=len(keys), skipped=skipped, missing=tuple(a.label for a in exp.missing),
-                      not_run=not_run_lines(exp))
+                      not_run=exp.not_run_lines())
     return drive(tasks, execute, failed_records, store, summary, name=exp.name, executor=executor, workers=workers,
                  progress=progress, start=start)
 

@@ -142,15 +142,24 @@ class Experiment:
         return {p.label: self._unsupported[algorithm.label, p.label] for p in self.problems
                 if (algorithm.label, p.label) in self._unsupported}
 
+    def not_run_lines(self) -> tuple[str, ...]:
+        """One line per algorithm that does not run some of the problems, saying which and why (:func:`not_run_line`)."""
+        dims = {label: problem.dim for label, problem in self._built}
+        return tuple(not_run_line(a.label, self.not_run(a), dims) for a in self.algorithms if self.not_run(a))
+
+    @functools.cached_property
+    def _built(self) -> list[tuple[str, object]]:
+        """``(label, problem)`` of every problem, built once (on first use, kept with the experiment)."""
+        return [(p.label, p.build()) for p in self.problems]
+
     @functools.cached_property
     def _unsupported(self) -> dict[tuple[str, str], str]:
         """``{(algorithm label, problem label): reason}`` of every pair an optimizer does not support
-        (each optimizer and problem built once; computed on first use, kept with the experiment)."""
-        built = [(p.label, p.build()) for p in self.problems]
+        (each optimizer built once; computed on first use, kept with the experiment)."""
         out = {}
         for alg in self.algorithms:
             opt = alg.build()
-            for label, problem in built:
+            for label, problem in self._built:
                 reason = opt.unsupported_reason(problem)
                 if reason is not None:
                     out[alg.label, label] = reason

@@ -232,23 +232,16 @@ def evaluate_requests(ctx, asked: list) -> tuple[np.ndarray | None, list]:
     n = max(sizes, default=0)
     if not n:
         return None, [0] * len(asked)
-    if min(sizes) == n:  # every run asked for n points (the usual case): one copy
-        X = np.concatenate(asked, dtype=float).reshape(len(asked), n, ctx.dim)
-        before = ctx.evals.copy()
-        F = ctx.evaluate(X)
-        return F, (ctx.evals - before).tolist()
-    X = np.empty((len(asked), n, ctx.dim))
-    centre = None
-    for r, a in enumerate(asked):
-        k = sizes[r]
-        if k:
-            X[r, :k] = a
-        if k < n:
-            if centre is None:
-                centre = ctx.clip(0.5 * (ctx.lower + ctx.upper))
-            X[r, k:] = centre
+    if min(sizes) == n:  # every run asked for n points (the usual case): one copy, no mask
+        X, where = np.concatenate(asked, dtype=float).reshape(len(asked), n, ctx.dim), None
+    else:
+        X, where = np.empty((len(asked), n, ctx.dim)), np.arange(n) < np.array(sizes)[:, None]
+        X[...] = ctx.clip(0.5 * (ctx.lower + ctx.upper))
+        for a, k, row in zip(asked, sizes, X):
+            if k:
+                row[:k] = a
     before = ctx.evals.copy()
-    F = ctx.evaluate(X, where=np.arange(n) < np.array(sizes)[:, None])
+    F = ctx.evaluate(X, where=where)
     return F, (ctx.evals - before).tolist()
 
 
